@@ -1,0 +1,35 @@
+# auranav: one virtual environment in .venv, rebuilt when pyproject.toml changes.
+PYTHON ?= python3
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed-stamp
+
+.PHONY: setup demo test bench lint clean
+
+$(STAMP): pyproject.toml
+	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 11) else "auranav needs Python 3.11 or newer, found " + sys.version.split()[0])'
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '.[dev]'
+	@touch $(STAMP)
+
+setup: $(STAMP)
+
+## The main job: the Assembly Line demo, written to out/.
+demo: $(STAMP)
+	$(VENV)/bin/auranav demo --out out
+
+## The whole test suite.
+test: $(STAMP)
+	$(PY) -m pytest
+
+## Benchmarks (print ratios against a baseline measured in the same run).
+bench: $(STAMP)
+	$(PY) bench/run_all.py
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check src tests bench
+	$(VENV)/bin/mypy src/auranav
+
+clean:
+	rm -rf $(VENV) out .pytest_cache .mypy_cache .ruff_cache

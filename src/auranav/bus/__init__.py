@@ -1,0 +1,1 @@
+"""Messages, topics, services, actions, clocks and transports."""

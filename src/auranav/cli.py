@@ -1,0 +1,78 @@
+"""The ``auranav`` command line: argparse entry point only.
+
+Each subcommand lives in its own module under :mod:`auranav.commands` and exposes
+``register(subparsers)``, which adds its parser and sets ``handler`` (a function taking the parsed
+arguments and returning an exit code). Exit codes: 0 success, 1 failed work, 2 usage error.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+from auranav import __version__
+from auranav.errors import AuranavError, UsageError
+
+COMMAND_MODULES: tuple[str, ...] = (
+    "auranav.commands.demo",
+    "auranav.commands.fields",
+)
+"""The subcommand modules, in the order ``auranav --help`` lists them."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose usage errors exit 2 with one line, as argparse's do."""
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Return the parser of every subcommand.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The top-level parser; ``handler`` is set on the namespace of each subcommand.
+    """
+    parser = _Parser(
+        prog="auranav",
+        description="Behaviour-based potential-field navigation of AMiRo fleets on line networks.",
+    )
+    parser.add_argument("--version", action="version", version=f"auranav {__version__}")
+    subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    subparsers.required = True
+    for name in COMMAND_MODULES:
+        importlib.import_module(name).register(subparsers)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line and return its exit code.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        The arguments without the program name; ``sys.argv[1:]`` when omitted.
+
+    Returns
+    -------
+    int
+        0 on success, 1 when the work failed, 2 for a usage error.
+    """
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        code: int = args.handler(args)
+    except UsageError as error:
+        parser.exit(2, f"auranav {args.command}: error: {error}\n")
+    except AuranavError as error:
+        print(f"auranav {args.command}: error: {error}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print(f"auranav {args.command}: interrupted", file=sys.stderr)
+        return 130
+    return code
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,1 @@
+"""One module per ``auranav`` subcommand; each exposes ``register(subparsers)``."""

@@ -1,0 +1,1 @@
+"""Mission planner, path sequencer and plan sequencer (the deliberative layers of AuRA)."""

@@ -1,0 +1,1 @@
+"""Scenario files, the scenario runner and its metrics."""

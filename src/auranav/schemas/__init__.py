@@ -1,0 +1,1 @@
+"""The schema controller, motor schemas and perceptual schemas of the AuRA reactive layer."""

@@ -1,0 +1,1 @@
+"""The beacon (topology queries) and the field server (leg key -> fields)."""

@@ -1,0 +1,1 @@
+"""The AMiRo simulator: model core (no bus) and the driver that puts it on the bus."""
