@@ -8,8 +8,8 @@ from auranav.fields.grid_frame import GridFrame
 def test_pixel_centres_follow_the_map_server_convention() -> None:
     frame = GridFrame(4, 3, 0.5, (1.0, 2.0))
     xy = frame.to_world(0, 0)
-    assert xy == pytest.approx([1.25, 2.0 + 3.75])
-    assert frame.to_world(3, 2) == pytest.approx([1.0 + 1.25, 2.25])
+    assert xy == pytest.approx([1.25, 3.75])
+    assert frame.to_world(3, 2) == pytest.approx([2.25, 2.25])
 
 
 def test_round_trip_and_contains() -> None:
