@@ -1,0 +1,391 @@
+"""Typed, validated configuration of the schemas, with the presets ``thesis`` and ``default``.
+
+``thesis`` reproduces the original's gains (DESIGN.md section 4): its dimensionless vector
+lengths become speeds through ``THESIS_ACTION_UNIT_MPS`` (0.05 m/s per unit). ``default`` is our
+own: the heading-law move-robot, hysteresis on wait-for-obstacle, thresholds re-derived for the
+fitted real ring response (``ring_response``), odometry carrying the pose between fixes.
+
+Ring thresholds (wait-for-obstacle): the original stopped at 20000 ticks on sensors 3 and 4,
+about 0.17 m with Gazebo's linear mock-up; on the real fitted response 20000 ticks is 6.9 mm, and
+0.17 m gives only 16 ticks (3.5 noise sd of 4.6 ticks), too weak to trust. We stop at 0.10 m
+(78 ticks, 17 sd) and release at 0.12 m (49 ticks); the 29-tick gap is 6 sd, so noise does not
+chatter. avoid-obstacle: the original's offset 14000 is 8.2 mm on the real response, i.e. it
+would never react; the default counts readings from 0.15 m (26 ticks) and saturates at 0.03 m
+(1031 ticks).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields, replace
+from enum import Enum
+from typing import Any
+
+from auranav.errors import InputError
+from auranav.schemas.ring_response import RING_MAX_TICKS, ring_ticks_at
+
+THESIS_ACTION_UNIT_MPS = 0.05
+"""Speed of one dimensionless unit of the original's motor actions, in m/s."""
+
+FRONT_RING_SENSORS = (2, 3, 4, 5)
+"""LEFT_FRONT, FRONT_LEFT, FRONT_RIGHT, RIGHT_FRONT."""
+
+
+def _positive(owner: object, *names: str) -> None:
+    for name in names:
+        value = getattr(owner, name)
+        if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+            raise InputError(
+                f"{type(owner).__name__}.{name} must be a positive number, got {value!r}"
+            )
+
+
+def _non_negative(owner: object, *names: str) -> None:
+    for name in names:
+        value = getattr(owner, name)
+        if not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
+            raise InputError(f"{type(owner).__name__}.{name} must be a number >= 0, got {value!r}")
+
+
+@dataclass(frozen=True)
+class PerceptionConfig:
+    """Ages and the pose source of the perceptual schemas.
+
+    Parameters
+    ----------
+    max_ring_age_s, max_floor_age_s, max_rfid_age_s, max_odom_age_s, max_fix_age_s : float
+        Largest allowed age of the latest message, in seconds of bus time; older is a fault.
+    odometry_between_fixes : bool
+        If True, "get pose" composes the latest odometry with the odom->map offset stored at the
+        last tracking fix; if False it returns the last fix as it is (the thesis).
+    fix_weight : float
+        In (0, 1]: how far each new fix moves the stored offset (1 = jump to the fix).
+    """
+
+    max_ring_age_s: float = 0.25
+    max_floor_age_s: float = 0.25
+    max_rfid_age_s: float = 0.5
+    max_odom_age_s: float = 0.2
+    max_fix_age_s: float = 0.5
+    odometry_between_fixes: bool = True
+    fix_weight: float = 0.35
+
+    def __post_init__(self) -> None:
+        _positive(
+            self,
+            "max_ring_age_s",
+            "max_floor_age_s",
+            "max_rfid_age_s",
+            "max_odom_age_s",
+            "max_fix_age_s",
+            "fix_weight",
+        )
+        if self.fix_weight > 1:
+            raise InputError(
+                f"PerceptionConfig.fix_weight must be in (0, 1], got {self.fix_weight}"
+            )
+
+
+class DriveLaw(Enum):
+    """How move-robot splits the summed vector into (v, omega)."""
+
+    THESIS = "thesis"
+    """Original formula: v ~ |v| (1.5 - |dphi|/(pi/2)), omega ~ dphi (1.75 - |dphi|/(pi/2))."""
+    HEADING = "heading"
+    """v = min(|sum|, v_nom) max(0, cos dphi); omega = k dphi + v kappa, limited."""
+
+
+@dataclass(frozen=True)
+class MoveRobotConfig:
+    """move-robot: the window, the command rate and the drive law.
+
+    Parameters
+    ----------
+    window_s : float
+        Age up to which the last motor action of each sender counts, in seconds (thesis 0.04).
+    period_s : float
+        Period of the drive commands, in seconds.
+    law : DriveLaw
+        The split of the summed vector into (v, omega).
+    action_unit_mps : float
+        THESIS law: speed of one dimensionless unit of the sum, in m/s (0.05).
+    max_length : float
+        THESIS law: clamp of the dimensionless length |v| (1.5).
+    linear_gain_mps : float
+        THESIS law: linear factor, in m/s (0.05).
+    angular_gain_radps : float
+        THESIS law: angular factor, in rad/s (1.0).
+    speed_scale : float
+        THESIS law: extra factor on the linear speed, so a benchmark can raise it (1.0).
+    nominal_speed_mps : float
+        HEADING law: v_nom, the saturation of the translational speed, in m/s.
+    heading_gain_per_s : float
+        HEADING law: k in omega = k dphi + v kappa, in 1/s.
+    curvature_feedforward : bool
+        HEADING law: add v kappa with the path curvature published by move-to-target.
+    max_speed_mps, max_turn_radps : float
+        Limits of |v| and |omega| for both laws.
+    """
+
+    window_s: float = 0.04
+    period_s: float = 0.01
+    law: DriveLaw = DriveLaw.HEADING
+    action_unit_mps: float = THESIS_ACTION_UNIT_MPS
+    max_length: float = 1.5
+    linear_gain_mps: float = 0.05
+    angular_gain_radps: float = 1.0
+    speed_scale: float = 1.0
+    nominal_speed_mps: float = 0.1
+    heading_gain_per_s: float = 4.0
+    curvature_feedforward: bool = True
+    max_speed_mps: float = 0.8
+    max_turn_radps: float = 4.0
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.law, DriveLaw):
+            raise InputError(f"MoveRobotConfig.law must be a DriveLaw, got {self.law!r}")
+        _positive(
+            self,
+            "window_s",
+            "period_s",
+            "action_unit_mps",
+            "max_length",
+            "linear_gain_mps",
+            "angular_gain_radps",
+            "speed_scale",
+            "nominal_speed_mps",
+            "heading_gain_per_s",
+            "max_speed_mps",
+            "max_turn_radps",
+        )
+
+
+@dataclass(frozen=True)
+class WaitForObstacleConfig:
+    """wait-for-obstacle: which ring sensors, the two thresholds and the hold time.
+
+    Parameters
+    ----------
+    sensors : tuple of int
+        Ring sensor indices watched (0..7).
+    stop_ticks : float
+        A reading at or above this on any watched sensor stops everyone (factor 0).
+    release_ticks : float
+        All watched readings below this (and ``min_hold_s`` passed) release (factor 1);
+        must be <= ``stop_ticks`` (equal: no hysteresis, the thesis).
+    min_hold_s : float
+        Shortest stop, in seconds, before a release is allowed.
+    period_s : float
+        Tick period, in seconds.
+    """
+
+    sensors: tuple[int, ...] = FRONT_RING_SENSORS
+    stop_ticks: float = field(default_factory=lambda: float(round(ring_ticks_at(0.10))))
+    release_ticks: float = field(default_factory=lambda: float(round(ring_ticks_at(0.12))))
+    min_hold_s: float = 0.2
+    period_s: float = 0.04
+
+    def __post_init__(self) -> None:
+        if not self.sensors or any(s not in range(8) for s in self.sensors):
+            raise InputError(
+                f"WaitForObstacleConfig.sensors must be ring indices 0..7, got {self.sensors}"
+            )
+        _positive(self, "stop_ticks", "release_ticks", "period_s")
+        _non_negative(self, "min_hold_s")
+        if self.release_ticks > self.stop_ticks:
+            raise InputError(
+                "WaitForObstacleConfig.release_ticks must be <= stop_ticks, got "
+                f"{self.release_ticks} > {self.stop_ticks}"
+            )
+
+
+@dataclass(frozen=True)
+class AvoidObstacleConfig:
+    """avoid-obstacle (eq. 6.1): gains, angles, forward vector and the reading normalisation.
+
+    The ratios are the thesis's: alpha_3 = 1.5 alpha_2, alpha_4 = 1.5 alpha_3, alpha_5 = alpha_2,
+    and phi_outer = 2.5 phi_inner.
+
+    Parameters
+    ----------
+    alpha_2_mps : float
+        Length of v_2 at full activation, in m/s (thesis: 15 units = 0.75 m/s).
+    phi_inner_rad : float
+        Angle of v_3 (-phi_inner) and v_4 (+phi_inner) from the robot's forward axis.
+    forward_mps : float
+        Length of the constant forward vector v_f, in m/s (thesis: 0.05 units).
+    offset_ticks : float
+        Readings at or below this count as zero (never negative).
+    full_scale_ticks : float
+        Reading of full activation 1; activation = clip((r - offset)/(full - offset), 0, 1).
+    period_s : float
+        Tick period, in seconds.
+    """
+
+    alpha_2_mps: float = 0.1
+    phi_inner_rad: float = math.radians(45.0)
+    forward_mps: float = 0.02
+    offset_ticks: float = field(default_factory=lambda: float(round(ring_ticks_at(0.15))))
+    full_scale_ticks: float = field(default_factory=lambda: float(round(ring_ticks_at(0.03))))
+    period_s: float = 0.01
+
+    def __post_init__(self) -> None:
+        _positive(self, "alpha_2_mps", "phi_inner_rad", "period_s", "full_scale_ticks")
+        _non_negative(self, "forward_mps", "offset_ticks")
+        if self.full_scale_ticks <= self.offset_ticks:
+            raise InputError(
+                "AvoidObstacleConfig.full_scale_ticks must exceed offset_ticks, got "
+                f"{self.full_scale_ticks} <= {self.offset_ticks}"
+            )
+        if self.phi_inner_rad * 2.5 >= math.pi:
+            raise InputError(
+                f"AvoidObstacleConfig.phi_inner_rad must be < pi/2.5, got {self.phi_inner_rad}"
+            )
+
+    @property
+    def alphas_mps(self) -> dict[int, float]:
+        """Lengths alpha_i of the four vectors at full activation, by ring index, in m/s."""
+        a2 = self.alpha_2_mps
+        a3 = 1.5 * a2
+        return {2: a2, 3: a3, 4: 1.5 * a3, 5: a2}
+
+    @property
+    def phi_outer_rad(self) -> float:
+        """Angle of v_2 (-phi_outer) and v_5 (+phi_outer): 2.5 phi_inner."""
+        return 2.5 * self.phi_inner_rad
+
+
+@dataclass(frozen=True)
+class MoveToTargetConfig:
+    """move-to-target: speed along the path, goal test and curvature estimate.
+
+    Parameters
+    ----------
+    speed_mps : float
+        Length of the output vector (the along field gives only the direction), in m/s.
+    crossbar_max_ticks : float
+        Both wheel floor sensors (1 and 2) at or below this see the station's crossbar.
+    lookahead_m : float
+        Distance ahead at which the along field is sampled to estimate the path curvature.
+    period_s : float
+        Tick period, in seconds.
+    """
+
+    speed_mps: float = 0.1
+    crossbar_max_ticks: float = 10000.0
+    lookahead_m: float = 0.02
+    period_s: float = 0.01
+
+    def __post_init__(self) -> None:
+        _positive(self, "speed_mps", "crossbar_max_ticks", "lookahead_m", "period_s")
+
+
+@dataclass(frozen=True)
+class StayOnPathConfig:
+    """stay-on-path: the scale of the toward field.
+
+    Parameters
+    ----------
+    gain_mps : float
+        Output speed per unit length of the toward-field vector, in m/s.
+    period_s : float
+        Tick period, in seconds.
+    """
+
+    gain_mps: float = 0.05
+    period_s: float = 0.01
+
+    def __post_init__(self) -> None:
+        _positive(self, "gain_mps", "period_s")
+
+
+@dataclass(frozen=True)
+class SchemaConfig:
+    """All schema settings of one robot.
+
+    Parameters
+    ----------
+    perception, move_robot, wait_for_obstacle, avoid_obstacle, move_to_target, stay_on_path
+        The parts; see their classes.
+    service_timeout_s : float
+        How long a schema waits for a beacon or field-server answer, in seconds of bus time.
+    """
+
+    perception: PerceptionConfig = field(default_factory=PerceptionConfig)
+    move_robot: MoveRobotConfig = field(default_factory=MoveRobotConfig)
+    wait_for_obstacle: WaitForObstacleConfig = field(default_factory=WaitForObstacleConfig)
+    avoid_obstacle: AvoidObstacleConfig = field(default_factory=AvoidObstacleConfig)
+    move_to_target: MoveToTargetConfig = field(default_factory=MoveToTargetConfig)
+    stay_on_path: StayOnPathConfig = field(default_factory=StayOnPathConfig)
+    service_timeout_s: float = 0.5
+
+    def __post_init__(self) -> None:
+        _positive(self, "service_timeout_s")
+
+    @classmethod
+    def preset(cls, name: str) -> SchemaConfig:
+        """Return the named preset: ``thesis`` or ``default``.
+
+        Parameters
+        ----------
+        name : str
+            Preset name, case-insensitive.
+
+        Returns
+        -------
+        SchemaConfig
+        """
+        key = name.strip().lower()
+        if key == "default":
+            return cls()
+        if key == "thesis":
+            return _thesis()
+        raise InputError(f"unknown schema preset {name!r}; expected one of: default, thesis")
+
+    def with_overrides(self, overrides: dict[str, dict[str, Any]]) -> SchemaConfig:
+        """Return a copy with some fields of the parts replaced (as read from a scenario file).
+
+        Parameters
+        ----------
+        overrides : dict
+            ``{part: {field: value}}``, e.g. ``{"move_robot": {"speed_scale": 2.0}}``.
+
+        Returns
+        -------
+        SchemaConfig
+        """
+        parts: dict[str, Any] = {}
+        known = {f.name for f in fields(self)}
+        for part, values in overrides.items():
+            if part not in known or part == "service_timeout_s":
+                raise InputError(f"unknown schema config part {part!r}; expected one of {known}")
+            current = getattr(self, part)
+            names = {f.name for f in fields(current)}
+            unknown = set(values) - names
+            if unknown:
+                raise InputError(
+                    f"unknown {part} settings {sorted(unknown)}; expected {sorted(names)}"
+                )
+            parts[part] = replace(current, **values)
+        return replace(self, **parts)
+
+
+def _thesis() -> SchemaConfig:
+    unit = THESIS_ACTION_UNIT_MPS
+    return SchemaConfig(
+        perception=PerceptionConfig(odometry_between_fixes=False, fix_weight=1.0),
+        move_robot=MoveRobotConfig(window_s=0.04, period_s=0.04, law=DriveLaw.THESIS),
+        wait_for_obstacle=WaitForObstacleConfig(
+            sensors=(3, 4), stop_ticks=20000.0, release_ticks=20000.0, min_hold_s=0.0
+        ),
+        avoid_obstacle=AvoidObstacleConfig(
+            alpha_2_mps=15.0 * unit,
+            phi_inner_rad=math.radians(45.0),
+            forward_mps=0.05 * unit,
+            offset_ticks=14000.0,
+            full_scale_ticks=float(RING_MAX_TICKS),
+            period_s=0.04,
+        ),
+        move_to_target=MoveToTargetConfig(speed_mps=2.5 * unit, crossbar_max_ticks=10000.0),
+        stay_on_path=StayOnPathConfig(gain_mps=unit, period_s=0.04),
+    )

@@ -1,0 +1,81 @@
+import math
+
+import pytest
+
+from auranav.schemas.avoid_vector import avoid_vector_robot, avoid_vector_world, ring_activation
+from auranav.schemas.config import AvoidObstacleConfig, SchemaConfig
+
+PRESETS = [
+    SchemaConfig.preset("thesis").avoid_obstacle,
+    SchemaConfig.preset("default").avoid_obstacle,
+]
+
+
+def ring(**by_index):
+    values = [0.0] * 8
+    for key, ticks in by_index.items():
+        values[int(key[1:])] = ticks
+    return values
+
+
+def strong(cfg, share=0.6):
+    return cfg.offset_ticks + share * (cfg.full_scale_ticks - cfg.offset_ticks)
+
+
+@pytest.mark.parametrize("cfg", PRESETS)
+def test_front_left_obstacle_steers_right_front_right_steers_left(cfg):
+    fx, fy = avoid_vector_robot(ring(s3=strong(cfg)), cfg)
+    assert fy < 0 and fx > 0
+    fx, fy = avoid_vector_robot(ring(s2=strong(cfg), s3=strong(cfg)), cfg)
+    assert fy < 0 and fx >= 0
+    fx, fy = avoid_vector_robot(ring(s4=strong(cfg)), cfg)
+    assert fy > 0 and fx > 0
+    fx, fy = avoid_vector_robot(ring(s4=strong(cfg), s5=strong(cfg)), cfg)
+    assert fy > 0 and fx >= 0
+
+
+@pytest.mark.parametrize("cfg", PRESETS)
+def test_never_backwards(cfg):
+    for s2 in (0.0, strong(cfg, 0.3), cfg.full_scale_ticks):
+        for s5 in (0.0, strong(cfg, 0.7), cfg.full_scale_ticks):
+            for s3 in (0.0, cfg.full_scale_ticks):
+                fx, _ = avoid_vector_robot(ring(s2=s2, s3=s3, s5=s5), cfg)
+                assert fx >= 0.0
+
+
+@pytest.mark.parametrize("cfg", PRESETS)
+def test_dead_ahead_prefers_the_left(cfg):
+    fx, fy = avoid_vector_robot(ring(s3=strong(cfg), s4=strong(cfg)), cfg)
+    assert fy > 0 and fx > 0
+    a3 = 1.5 * cfg.alpha_2_mps
+    act = ring_activation(strong(cfg), cfg)
+    assert fy == pytest.approx((1.5 * a3 - a3) * act * math.sin(cfg.phi_inner_rad))
+    assert fx == pytest.approx(cfg.forward_mps + 2.5 * a3 * act * math.cos(cfg.phi_inner_rad))
+
+
+def test_eq_6_1_lengths_and_ratios_of_the_thesis_preset():
+    cfg = SchemaConfig.preset("thesis").avoid_obstacle
+    assert cfg.alphas_mps == pytest.approx({2: 0.75, 3: 1.125, 4: 1.6875, 5: 0.75})
+    assert cfg.phi_outer_rad == pytest.approx(math.radians(112.5))
+    # one sensor at full scale: forward vector plus alpha_4 at +phi_inner
+    fx, fy = avoid_vector_robot(ring(s4=65535), cfg)
+    assert fx == pytest.approx(0.0025 + 1.6875 * math.cos(math.radians(45)))
+    assert fy == pytest.approx(1.6875 * math.sin(math.radians(45)))
+
+
+def test_readings_below_offset_count_zero_never_negative():
+    cfg = SchemaConfig.preset("thesis").avoid_obstacle
+    assert ring_activation(5000, cfg) == 0.0
+    assert ring_activation(14000, cfg) == 0.0
+    assert avoid_vector_robot(ring(s2=5000, s3=5000, s4=5000, s5=5000), cfg) == (
+        pytest.approx(cfg.forward_mps),
+        0.0,
+    )
+    assert ring_activation(70000, cfg) == 1.0
+
+
+def test_world_frame_rotation_with_heading():
+    cfg = AvoidObstacleConfig()
+    fx, fy = avoid_vector_robot(ring(s3=strong(cfg)), cfg)
+    wx, wy = avoid_vector_world(ring(s3=strong(cfg)), math.pi / 2, cfg)
+    assert (wx, wy) == pytest.approx((-fy, fx))
