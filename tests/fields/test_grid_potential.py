@@ -132,8 +132,11 @@ def test_each_term_is_silent_where_it_has_no_direction_and_singular_values_are_i
     assert pmap.force[0, 0] == pytest.approx(push)
     # next to the obstacle the force pushes away from it: the cell right of it gets +x
     assert pmap.force[4, 5, 0] > 0 and abs(pmap.force[4, 5, 1]) < 1 / 450
-    # far from the obstacle it pulls to the goal (up-left in the world frame)
-    assert pmap.force[8, 8, 0] < 0 and pmap.force[8, 8, 1] > 0
+    # elsewhere both terms add up
+    frame = pmap.frame
+    both = -EQ_2_11.gradient(frame.to_world(8, 8) - frame.to_world(0, 0))
+    both -= EQ_2_12.gradient(frame.to_world(8, 8) - frame.to_world(4, 4))
+    assert pmap.force[8, 8] == pytest.approx(both)
 
 
 def test_no_obstacles_or_no_repulsion_leaves_pure_attraction() -> None:
