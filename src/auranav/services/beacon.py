@@ -1,0 +1,247 @@
+"""The beacon: topology questions answered from the route graph (the thesis's beacon_node).
+
+Three questions, each a pure method of :class:`Beacon` and a bus service of
+:class:`BeaconServer`:
+
+- ``identify``: what is tag ``t`` (station, fork, line; which station)?
+- ``leg``: on the route ``initial -> target``, having last passed waypoint ``last`` (None at the
+  start), which leg is driven now and under which key are its fields?
+- ``waypoint``: the robot reads tag ``t`` on that leg: what does it mean? START (the initial
+  station, not yet left), ASCEND (reached the gateway: switch to the transit leg), DESCEND
+  (reached the descent fork: switch to the side track), STOP (reached the target station),
+  TRANSIT (any other known tag: keep going). ``reached`` says whether a waypoint was reached.
+
+Unknown tags and routes are errors (the service reports them to the caller), never a guess.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import Enum
+from typing import ClassVar
+
+from auranav.bus.messages import Message
+from auranav.errors import InputError
+from auranav.services.topology import LegView, TagInfo, TagRole, Topology
+
+
+class Waypoint(Enum):
+    """The beacon's answer to a tag read on a leg."""
+
+    START = "start"
+    ASCEND = "ascend"
+    DESCEND = "descend"
+    TRANSIT = "transit"
+    STOP = "stop"
+
+
+class UnknownTag(InputError):
+    """A tag id that is not in the tag table.
+
+    Parameters
+    ----------
+    tag_id : int
+        The id asked for.
+    """
+
+    def __init__(self, tag_id: int) -> None:
+        self.tag_id = tag_id
+        super().__init__(f"unknown RFID tag {tag_id}")
+
+
+# --- messages -----------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class TagQuery(Message):
+    """Request of ``identify``: the tag asked about."""
+
+    TYPE_NAME: ClassVar[str] = "beacon.TagQuery"
+    tag_id: int
+
+
+@dataclass(frozen=True, slots=True)
+class TagAnswer(Message):
+    """Reply of ``identify``: the tag's role and station ("" if none)."""
+
+    TYPE_NAME: ClassVar[str] = "beacon.TagAnswer"
+    tag_id: int
+    role: TagRole
+    station: str
+
+
+@dataclass(frozen=True, slots=True)
+class LegQuery(Message):
+    """Request of ``leg``: route ends and the last waypoint passed (None at the start)."""
+
+    TYPE_NAME: ClassVar[str] = "beacon.LegQuery"
+    initial_tag: int
+    target_tag: int
+    last_tag: int | None
+
+
+@dataclass(frozen=True, slots=True)
+class LegAnswer(Message):
+    """Reply of ``leg``: the leg driven now, its key and its position in the route."""
+
+    TYPE_NAME: ClassVar[str] = "beacon.LegAnswer"
+    leg_key: str
+    kind: str
+    start_tag: int
+    end_tag: int
+    index: int
+    count: int
+
+    @property
+    def last(self) -> bool:
+        """True for the final leg of the route (its end is the target)."""
+        return self.index == self.count - 1
+
+
+@dataclass(frozen=True, slots=True)
+class WaypointQuery(Message):
+    """Request of ``waypoint``: route ends, last waypoint passed and the tag just read."""
+
+    TYPE_NAME: ClassVar[str] = "beacon.WaypointQuery"
+    initial_tag: int
+    target_tag: int
+    last_tag: int | None
+    tag_id: int
+
+
+@dataclass(frozen=True, slots=True)
+class WaypointAnswer(Message):
+    """Reply of ``waypoint``: what the tag means, and the leg to load next if one was reached."""
+
+    TYPE_NAME: ClassVar[str] = "beacon.WaypointAnswer"
+    tag_id: int
+    event: Waypoint
+    reached: bool
+    next_leg_key: str | None
+
+
+BEACON_MESSAGE_TYPES: tuple[type[Message], ...] = (
+    TagQuery,
+    TagAnswer,
+    LegQuery,
+    LegAnswer,
+    WaypointQuery,
+    WaypointAnswer,
+)
+"""Message types of the beacon's services (extend the bus registry with these)."""
+
+
+# --- the answers ----------------------------------------------------------------------------------
+
+
+class Beacon:
+    """Answer topology questions from a :class:`~auranav.services.topology.Topology`.
+
+    Parameters
+    ----------
+    topology : Topology
+        Tag table and routes.
+    """
+
+    def __init__(self, topology: Topology) -> None:
+        self.topology = topology
+
+    def identify(self, tag_id: int) -> TagInfo:
+        """Return what tag ``tag_id`` is.
+
+        Parameters
+        ----------
+        tag_id : int
+            An RFID id.
+
+        Returns
+        -------
+        TagInfo
+        """
+        info = self.topology.tags.get(tag_id)
+        if info is None:
+            raise UnknownTag(tag_id)
+        return info
+
+    def _legs(self, initial_tag: int, target_tag: int) -> list[LegView]:
+        self.identify(initial_tag)
+        self.identify(target_tag)
+        legs = list(self.topology.legs(initial_tag, target_tag))
+        if not legs:
+            raise InputError(f"no route from tag {initial_tag} to tag {target_tag}")
+        return legs
+
+    def leg(self, initial_tag: int, target_tag: int, last_tag: int | None) -> LegAnswer:
+        """Return the leg driven after passing waypoint ``last_tag`` (None: the first leg).
+
+        Parameters
+        ----------
+        initial_tag, target_tag : int
+            The route's ends.
+        last_tag : int or None
+            The last waypoint passed: the start tag of the leg now driven.
+
+        Returns
+        -------
+        LegAnswer
+        """
+        legs = self._legs(initial_tag, target_tag)
+        index = self._leg_index(legs, initial_tag, target_tag, last_tag)
+        leg = legs[index]
+        return LegAnswer(
+            leg_key=leg.key_text,
+            kind=leg.kind_name,
+            start_tag=leg.start_tag,
+            end_tag=leg.end_tag,
+            index=index,
+            count=len(legs),
+        )
+
+    @staticmethod
+    def _leg_index(
+        legs: list[LegView], initial_tag: int, target_tag: int, last_tag: int | None
+    ) -> int:
+        if last_tag is None:
+            return 0
+        for index, leg in enumerate(legs):
+            if leg.start_tag == last_tag:
+                return index
+        starts = [leg.start_tag for leg in legs]
+        raise InputError(
+            f"tag {last_tag} is not a waypoint of the route {initial_tag} -> {target_tag} "
+            f"(its legs start at {starts})"
+        )
+
+    def waypoint(
+        self, initial_tag: int, target_tag: int, last_tag: int | None, tag_id: int
+    ) -> WaypointAnswer:
+        """Return what reading ``tag_id`` means on the current leg.
+
+        Parameters
+        ----------
+        initial_tag, target_tag : int
+            The route's ends.
+        last_tag : int or None
+            The last waypoint passed (None at the start).
+        tag_id : int
+            The tag just read.
+
+        Returns
+        -------
+        WaypointAnswer
+        """
+        self.identify(tag_id)
+        legs = self._legs(initial_tag, target_tag)
+        index = self._leg_index(legs, initial_tag, target_tag, last_tag)
+        leg = legs[index]
+        if tag_id == leg.end_tag and not (index == 0 and tag_id == leg.start_tag):
+            if index == len(legs) - 1:
+                return WaypointAnswer(tag_id, Waypoint.STOP, True, None)
+            following = legs[index + 1]
+            event = {"TRANSIT": Waypoint.ASCEND, "DESCEND": Waypoint.DESCEND}.get(
+                following.kind_name, Waypoint.TRANSIT
+            )
+            return WaypointAnswer(tag_id, event, True, following.key_text)
+        if tag_id == initial_tag and index == 0:
+            return WaypointAnswer(tag_id, Waypoint.START, False, None)
+        return WaypointAnswer(tag_id, Waypoint.TRANSIT, False, None)
