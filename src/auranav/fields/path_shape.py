@@ -440,34 +440,57 @@ def project_to_centre_line(
     dist, (ir, ic) = ndi.distance_transform_edt(index < 0, return_indices=True)
     rows, cols = np.nonzero(dist <= max_distance_px + 1.0)
     seg = index[ir[rows, cols], ic[rows, cols]]
-    q = np.stack([rows + r0, cols + c0], axis=1).astype(np.float64)
 
     nxt = np.roll(p, -1, axis=0) if shape.closed else np.vstack([p[1:], p[-1:]])
     d = nxt - p
-    length2 = np.maximum((d**2).sum(axis=1), 1e-12)
+    inv_length2 = 1.0 / np.maximum((d**2).sum(axis=1), 1e-12)
     last = n - 1 if shape.closed else n - 2
     if not shape.closed:
         seg = np.minimum(seg, last)
-    # Walk along the polyline to the segment holding the foot point (a few steps at most).
-    for _ in range(64):
-        t = ((q - p[seg]) * d[seg]).sum(axis=1) / length2[seg]
-        if shape.closed:
-            move = np.where(t > 1.0, 1, np.where(t < 0.0, -1, 0))
-            new = (seg + move) % n
-        else:
-            move = np.where((t > 1.0) & (seg < last), 1, np.where((t < 0.0) & (seg > 0), -1, 0))
-            new = seg + move
-        if not move.any():
+    qr = (rows + r0).astype(np.float64)
+    qc = (cols + c0).astype(np.float64)
+
+    def along(k: NDArray[np.intp], i: NDArray[np.intp]) -> NDArray[np.float64]:
+        """Projection parameter of query pixels ``k`` on segments ``i`` (0..1 on the segment)."""
+        return np.asarray(
+            ((qr[k] - p[i, 0]) * d[i, 0] + (qc[k] - p[i, 1]) * d[i, 1]) * inv_length2[i]
+        )
+
+    # Newton-like walk along the evenly spaced polyline to the segment holding the foot point.
+    active = np.arange(seg.size)
+    for _ in range(16):
+        i = seg[active]
+        step = np.clip(np.floor(along(active, i)), -32, 32).astype(np.intp)
+        new = (i + step) % n if shape.closed else np.clip(i + step, 0, last)
+        moved = new != i
+        seg[active] = new
+        active = active[moved]
+        if active.size == 0:
             break
-        seg = new
-    t = ((q - p[seg]) * d[seg]).sum(axis=1) / length2[seg]
-    beyond = np.zeros(seg.shape, dtype=bool)
-    if not shape.closed:
-        beyond = ((seg == 0) & (t < 0.0)) | ((seg == last) & (t > 1.0))
-    t = np.clip(t, 0.0, 1.0)
-    foot = p[seg] + t[:, None] * d[seg]
-    distance = np.hypot(*(q - foot).T)
-    tangent = d[seg] / np.sqrt(length2[seg])[:, None]
+    # The foot is on the segment found or a neighbour (a vertex between two segments).
+    everyone = np.arange(seg.size)
+    best_t = np.zeros(seg.size)
+    best_d2 = np.full(seg.size, np.inf)
+    best_seg = seg.copy()
+    beyond = np.zeros(seg.size, dtype=bool)
+    for shift in (-1, 0, 1):
+        i = (seg + shift) % n if shape.closed else np.clip(seg + shift, 0, last)
+        t_raw = along(everyone, i)
+        t = np.clip(t_raw, 0.0, 1.0)
+        fr = p[i, 0] + t * d[i, 0]
+        fc = p[i, 1] + t * d[i, 1]
+        d2 = (qr - fr) ** 2 + (qc - fc) ** 2
+        better = d2 < best_d2 - 1e-12
+        best_d2 = np.where(better, d2, best_d2)
+        best_t = np.where(better, t, best_t)
+        best_seg = np.where(better, i, best_seg)
+        if not shape.closed:
+            past = ((i == 0) & (t_raw < 0.0)) | ((i == last) & (t_raw > 1.0))
+            beyond = np.where(better, past, beyond)
+    seg = best_seg
+    foot = p[seg] + best_t[:, None] * d[seg]
+    distance = np.sqrt(best_d2)
+    tangent = d[seg] * np.sqrt(inv_length2[seg])[:, None]
     keep = distance <= max_distance_px
     return CentreProjection(
         rows=(rows + r0)[keep],
