@@ -29,6 +29,7 @@ __all__ = [
     "NearestFeature",
     "PotentialMap",
     "check_bool_grid",
+    "check_goal_and_obstacles",
     "local_minima",
     "nearest_feature",
     "potential_map",
@@ -163,7 +164,19 @@ class PotentialMap:
         check_bool_grid("obstacles", self.obstacles, shape)
 
 
-def _check_goal_and_obstacles(obstacles: ArrayLike, goal: ArrayLike) -> tuple[BoolGrid, BoolGrid]:
+def check_goal_and_obstacles(obstacles: ArrayLike, goal: ArrayLike) -> tuple[BoolGrid, BoolGrid]:
+    """Return validated (obstacles, goal) grids: same shape, a goal cell, no overlap.
+
+    Parameters
+    ----------
+    obstacles, goal : (H, W) bool array_like
+        The map's obstacle and goal cells.
+
+    Returns
+    -------
+    (BoolGrid, BoolGrid)
+        The two grids as bool arrays.
+    """
     obst = check_bool_grid("obstacles", obstacles)
     target = check_bool_grid("goal", goal, obst.shape)
     if not target.any():
@@ -212,7 +225,7 @@ def potential_map(
         vectors; each term contributes nothing where its direction is undefined (the
         attraction on goal cells, the repulsion on obstacle cells).
     """
-    obst, target = _check_goal_and_obstacles(obstacles, goal)
+    obst, target = check_goal_and_obstacles(obstacles, goal)
     frame = GridFrame(obst.shape[0], obst.shape[1], resolution_m, origin_m)
     to_goal = nearest_feature(target, spacing_m=resolution_m)
     value = attractive.value(to_goal.distance_m)
