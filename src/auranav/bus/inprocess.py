@@ -1,0 +1,195 @@
+"""The in-process transport: every component in one process, delivery in a deterministic order.
+
+Order: one FIFO queue for all topics; each message goes to its topic's subscribers in the order
+they subscribed. A message published by a callback is queued behind the others and delivered
+after the current one (never recursively), within the same :meth:`InProcessTransport.deliver`
+call. Two runs that publish the same messages in the same order see the same deliveries.
+
+With ``codec=`` every message is encoded to JSON text on publish and decoded on delivery, and the
+decoded copy must equal the original: a debug mode that proves every message would survive the
+distributed transport (subscribers then receive the decoded copy, as they would remotely).
+"""
+
+from __future__ import annotations
+
+import threading
+from collections import deque
+
+from auranav.bus.codec import Codec
+from auranav.bus.errors import BusError
+from auranav.bus.messages import Message
+from auranav.bus.topics import validate_topic
+from auranav.bus.transport import MessageCallback, Subscription
+
+MAX_DELIVERIES_PER_CALL = 1_000_000
+"""A ``deliver`` call that keeps finding new messages beyond this many is a callback loop."""
+
+
+class InProcessTransport:
+    """Deliver messages between the buses of one process, in a deterministic order.
+
+    Parameters
+    ----------
+    codec : Codec or None
+        If given, send every message through the codec (debug: proves it serialises).
+
+    Notes
+    -----
+    ``publish`` may be called from any thread; ``deliver`` runs the callbacks in the calling
+    thread. The order across threads is the order in which ``publish`` took the lock.
+    """
+
+    def __init__(self, codec: Codec | None = None) -> None:
+        self.codec = codec
+        self._queue: deque[tuple[str, Message | str, Message]] = deque()
+        self._subscribers: dict[str, list[Subscription]] = {}
+        self._condition = threading.Condition()
+        self._woken = False
+        self._closed = False
+        self.delivered_count = 0
+        """Messages delivered so far (a message with no subscriber counts as delivered)."""
+
+    def publish(self, topic: str, message: Message) -> None:
+        """Queue ``message`` on ``topic``.
+
+        Parameters
+        ----------
+        topic : str
+            A valid topic name.
+        message : Message
+            The message (encoded right away when a codec is set, so an error names the
+            publisher's call site).
+        """
+        self._check_open()
+        payload: Message | str = message if self.codec is None else self.codec.dumps(message)
+        with self._condition:
+            self._queue.append((topic, payload, message))
+            self._condition.notify_all()
+
+    def subscribe(self, topic: str, callback: MessageCallback) -> Subscription:
+        """Call ``callback`` with every message of ``topic`` delivered from now on.
+
+        Parameters
+        ----------
+        topic : str
+            A valid topic name.
+        callback : callable
+            Called with the message.
+
+        Returns
+        -------
+        Subscription
+            The handle for :meth:`unsubscribe`.
+        """
+        self._check_open()
+        validate_topic(topic)
+        subscription = Subscription(topic, callback)
+        with self._condition:
+            self._subscribers.setdefault(topic, []).append(subscription)
+        return subscription
+
+    def unsubscribe(self, subscription: Subscription) -> None:
+        """Stop ``subscription``; queued messages are no longer delivered to it.
+
+        Parameters
+        ----------
+        subscription : Subscription
+            A handle from :meth:`subscribe` (unsubscribing twice is harmless).
+        """
+        subscription.active = False
+        with self._condition:
+            subscribers = self._subscribers.get(subscription.topic)
+            if subscribers is not None and subscription in subscribers:
+                subscribers.remove(subscription)
+                if not subscribers:
+                    del self._subscribers[subscription.topic]
+
+    def pending(self) -> int:
+        """Return the number of queued messages.
+
+        Returns
+        -------
+        int
+            Messages waiting for :meth:`deliver`.
+        """
+        with self._condition:
+            return len(self._queue)
+
+    def deliver(self) -> int:
+        """Deliver queued messages, oldest first, until the queue is empty.
+
+        Returns
+        -------
+        int
+            How many messages were delivered.
+
+        Raises
+        ------
+        BusError
+            If callbacks keep publishing beyond :data:`MAX_DELIVERIES_PER_CALL` messages, or a
+            message does not survive the codec unchanged (debug mode). A callback's exception
+            propagates; the messages behind it stay queued.
+        """
+        count = 0
+        while True:
+            with self._condition:
+                if not self._queue:
+                    return count
+                topic, payload, original = self._queue.popleft()
+                subscribers = tuple(self._subscribers.get(topic, ()))
+            count += 1
+            self.delivered_count += 1
+            if count > MAX_DELIVERIES_PER_CALL:
+                raise BusError(
+                    f"delivery did not settle after {MAX_DELIVERIES_PER_CALL} messages "
+                    f"(last on {topic}): callbacks publish in a loop"
+                )
+            message = original
+            if isinstance(payload, str):
+                message = self._decode(payload)
+                if message != original:
+                    raise BusError(
+                        f"message on {topic} changed through the codec: {original!r} -> {message!r}"
+                    )
+            for subscription in subscribers:
+                if subscription.active:
+                    subscription.callback(message)
+
+    def wait(self, timeout_s: float) -> None:
+        """Block until a message is queued, :meth:`wake` is called, or ``timeout_s`` passed.
+
+        Parameters
+        ----------
+        timeout_s : float
+            Longest wait in real seconds.
+        """
+        with self._condition:
+            if not self._queue and not self._woken and timeout_s > 0:
+                self._condition.wait(timeout_s)
+            self._woken = False
+
+    def wake(self) -> None:
+        """Make a current or the next :meth:`wait` return at once."""
+        with self._condition:
+            self._woken = True
+            self._condition.notify_all()
+
+    def close(self) -> None:
+        """Drop every subscription and the queue."""
+        with self._condition:
+            for subscribers in self._subscribers.values():
+                for subscription in subscribers:
+                    subscription.active = False
+            self._subscribers.clear()
+            self._queue.clear()
+            self._closed = True
+            self._condition.notify_all()
+
+    def _decode(self, text: str) -> Message:
+        if self.codec is None:  # pragma: no cover - only reached with a codec
+            raise BusError("no codec to decode with")
+        return self.codec.loads(text)
+
+    def _check_open(self) -> None:
+        if self._closed:
+            raise BusError("the transport is closed")
