@@ -1,0 +1,595 @@
+"""The AMiRo simulator core: many robots on a floor map, vectorised, no bus, gymnasium-style API.
+
+Per step (``SimConfig.rates.step_s``, 10 ms by default), for all robots at once:
+
+1. commands -> wheel targets (speed limit, same curvature) -> wheel speeds (first-order lag,
+   acceleration limit), the watchdog zeroing the targets of robots without a fresh command;
+2. odometry integrates the encoder (nominal) wheel speeds; the true pose integrates the ground
+   speeds (true wheel diameters, per-step slip) -- both with the exact arc of the step's mean
+   wheel speeds, so a constant command gives the exact circle (or line);
+3. collisions (robot-robot, robot-obstacle, robot-map border) are detected and reported as
+   :class:`~auranav.sim.collisions.CollisionEvent`; under ``on_collision="stop"`` the robots
+   involved stop for the rest of the episode and ``terminated`` becomes true;
+4. sensors: floor every step; ring, RFID and tracking fixes when due at their rates.
+
+Observation (a dict; its arrays are read-only and never changed afterwards; N robots in the
+order of ``robot_names``):
+
+``time_s`` float; ``ring`` (N, 8) uint16 latest ring values; ``floor`` (N, 4) uint16 floor
+values; ``rfid`` tuple of N tuples of tag ids in range (nearest first) at the latest read;
+``odom`` (N, 3) float64 (x_m, y_m, heading_rad) in the odometry frame, which equals the map frame
+at reset; ``odom_twist`` (N, 2) (v_mps, omega_radps) from the encoders; ``pose`` (N, 3) latest
+tracking fix (map frame, with fix noise).
+
+Info: ``time_s``; ``true_pose`` (N, 3); ``events`` list of new CollisionEvent; ``updated``
+frozenset of the samples refreshed this step (``"ring"``, ``"rfid"``, ``"pose"``); ``stopped``
+(N,) bool; ``tracking`` (N, 3) tracking-log sample (true pose plus the log noise) on steps where
+one is due, else None.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from auranav.errors import InputError
+from auranav.sim.amiro import AmiroBody
+from auranav.sim.collisions import CollisionEvent, Contact, find_contacts
+from auranav.sim.config import SimConfig
+from auranav.sim.drive import advance_wheels, integrate_arc, wheel_targets, wrap_angle
+from auranav.sim.floor_map import FloorLike, TagLike, check_floor, tag_arrays
+from auranav.sim.floor_response import FloorResponse, floor_shape
+from auranav.sim.floor_sampler import FloorSampler
+from auranav.sim.obstacles import Obstacle, ObstacleArrays
+from auranav.sim.ray_cast import ray_box_distance, ray_circle_distance, ray_rectangle_exit_distance
+from auranav.sim.ring_response import (
+    RING_ANGLE_FACTOR,
+    RING_GAIN_TICKS_M2,
+    RING_HALF_CONE_RAD,
+    RING_OFFSET_TICKS,
+    RING_RANGE_M,
+)
+from auranav.sim.robot_spec import RobotSpec
+from auranav.sim.schedule import RateSchedule
+from auranav.sim.tracking_log import TrackingLog
+
+Commands = ArrayLike | Mapping[str, Sequence[float]] | None
+"""(N, 2) array of (v_mps, omega_radps) for every robot, a mapping robot name -> (v, omega) for
+some of them (the others keep their last command, and their watchdog keeps running), or None."""
+
+FloatArray = NDArray[np.float64]
+
+
+class AmiroSim:
+    """Simulate AMiRo robots on a floor map (headless; gymnasium-style reset/step).
+
+    Parameters
+    ----------
+    floor : FloorLike
+        Gray floor image and its frame (a ``World`` fits); its border is a wall.
+    robots : sequence of RobotSpec
+        Robots with unique names and start poses.
+    tags : sequence of TagLike
+        RFID tags (id, x_m, y_m).
+    obstacles : sequence of BoxObstacle or CylinderObstacle
+        Static obstacles.
+    config : SimConfig
+        Rates, drive, noise, watchdog, collision policy.
+    body : AmiroBody
+        Robot dimensions.
+    floor_response : FloorResponse
+        Nominal floor sensor levels and noise.
+    render_mode : {"rgb_array"} or None
+        What :meth:`render` returns; None (default) renders nothing.
+    tracking_log : TrackingLog or None
+        If given, every tracking sample is appended to it (the caller closes it).
+    """
+
+    metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 15}
+
+    def __init__(
+        self,
+        floor: FloorLike,
+        robots: Sequence[RobotSpec],
+        *,
+        tags: Sequence[TagLike] = (),
+        obstacles: Sequence[Obstacle] = (),
+        config: SimConfig | None = None,
+        body: AmiroBody | None = None,
+        floor_response: FloorResponse | None = None,
+        render_mode: str | None = None,
+        tracking_log: TrackingLog | None = None,
+    ) -> None:
+        check_floor(floor)
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise InputError(
+                f"render_mode must be one of {self.metadata['render_modes']} or None, "
+                f"got {render_mode!r}"
+            )
+        if len(robots) == 0:
+            raise InputError("the simulator needs at least one robot")
+        names = [r.name for r in robots]
+        repeated = sorted({n for n in names if names.count(n) > 1})
+        if repeated:
+            raise InputError(f"robot names must be unique, repeated: {', '.join(repeated)}")
+        self.config = config if config is not None else SimConfig()
+        self.body = body if body is not None else AmiroBody()
+        self.floor_response = floor_response if floor_response is not None else FloorResponse()
+        self.render_mode = render_mode
+        self.tracking_log = tracking_log
+        self.robots: tuple[RobotSpec, ...] = tuple(robots)
+        self.robot_names: tuple[str, ...] = tuple(names)
+        self._index = {name: i for i, name in enumerate(names)}
+        self._floor = floor
+        frame = floor.frame
+        self._lower = (frame.origin_m[0], frame.origin_m[1])
+        self._upper = (frame.origin_m[0] + frame.size_m[0], frame.origin_m[1] + frame.size_m[1])
+        self._start = np.array([[r.x_m, r.y_m, r.heading_rad] for r in robots], dtype=np.float64)
+        self._check_inside(self._start, "start pose")
+        self._sampler = FloorSampler(floor.image, frame, self.body.floor_spot_diameter_m)
+        self._tag_ids, self._tag_xy = tag_arrays(tags)
+        self._obstacles = ObstacleArrays.build(list(obstacles))
+        rates = self.config.rates
+        self._step_s = rates.step_s
+        self._ring_schedule = RateSchedule(rates.ring_hz, rates.step_s)
+        self._rfid_schedule = RateSchedule(rates.rfid_hz, rates.step_s)
+        self._tracking_schedule = RateSchedule(rates.tracking_hz, rates.step_s)
+        # fixed sensor geometry
+        self._ring_yaw = self.body.ring_yaw_rad()
+        k = self.config.ring_rays_per_sensor
+        self._ray_offsets = np.linspace(-1.0, 1.0, k) * RING_HALF_CONE_RAD * (k - 1) / max(k, 1)
+        self._ray_attenuation = np.abs(np.cos(RING_ANGLE_FACTOR * self._ray_offsets))
+        self._floor_xy = self.body.floor_sensor_xy()
+        self._rng: np.random.Generator | None = None
+        self._ready = False
+
+    # ------------------------------------------------------------------ public state
+    @property
+    def time_s(self) -> float:
+        """Simulated time since the last reset, in seconds."""
+        return self._steps * self._step_s
+
+    @property
+    def true_pose(self) -> FloatArray:
+        """(N, 3) float64 copy of the true poses (x_m, y_m, heading_rad)."""
+        return self._pose.copy()
+
+    @property
+    def step_s(self) -> float:
+        """Kinematic step, seconds."""
+        return self._step_s
+
+    # ------------------------------------------------------------------ gym API
+    def reset(
+        self, *, seed: int | None = None, options: Mapping[str, Any] | None = None
+    ) -> tuple[dict[str, Any], dict[str, Any]]:
+        """Start a new episode.
+
+        Parameters
+        ----------
+        seed : int or None
+            Seeds the one random generator of the simulator; None keeps the current generator
+            (a fresh, unseeded one on the first reset).
+        options : mapping or None
+            ``{"poses": {name: (x_m, y_m, heading_rad), ...}}`` overrides start poses.
+
+        Returns
+        -------
+        obs, info : dict
+            See the module docstring; the sensors are read at time 0.
+        """
+        start = self._start.copy()
+        if options:
+            unknown = sorted(set(options) - {"poses"})
+            if unknown:
+                raise InputError(f"reset options: unknown keys {unknown}, expected 'poses'")
+            for name, pose in dict(options.get("poses", {})).items():
+                if name not in self._index:
+                    raise InputError(
+                        f"reset options: unknown robot {name!r}, robots are {list(self._index)}"
+                    )
+                p = np.asarray(pose, dtype=np.float64)
+                if p.shape != (3,) or not np.all(np.isfinite(p)):
+                    raise InputError(
+                        f"reset options: pose of {name!r} must be 3 finite numbers, got {pose}"
+                    )
+                start[self._index[name]] = p
+            self._check_inside(start, "reset pose")
+        if seed is not None or self._rng is None:
+            self._rng = np.random.default_rng(seed)
+        rng = self._rng
+        n = len(self.robots)
+        noise = self.config.noise
+        self._steps = 0
+        start[:, 2] = wrap_angle(start[:, 2])
+        self._poses = np.stack([start, start])  # (2, N, 3): truth, odometry
+        self._poses.flags.writeable = False
+        self._pose = self._poses[0]
+        self._odom = self._poses[1]
+        self._odom_twist = np.zeros((n, 2))
+        self._odom_twist.flags.writeable = False
+        self._wheels = np.zeros((n, 2))
+        self._command = np.zeros((n, 2))
+        self._last_command_s = np.zeros(n)
+        self._stopped = np.zeros(n, dtype=bool)
+        self._any_stopped = False
+        self._terminated = False
+        self._active: set[tuple[str, tuple[str, ...], str]] = set()
+        # per-robot constants drawn once per episode, in a fixed order
+        if noise.enabled:
+            self._wheel_scale = 1.0 + noise.wheel_scale_sd * rng.standard_normal((n, 2))
+            gain = 1.0 + noise.floor_gain_spread_sd * rng.standard_normal((n, 4))
+            gain = np.clip(gain, 0.5, 1.5)
+        else:
+            self._wheel_scale = np.ones((n, 2))
+            gain = np.ones((n, 4))
+        b = np.asarray(self.floor_response.black_ticks)
+        w = np.asarray(self.floor_response.white_ticks)
+        self._floor_black = gain * b
+        self._floor_span = gain * (w - b)
+        self._floor_noise_rel = np.asarray(self.floor_response.noise_relative)
+        for schedule in (self._ring_schedule, self._rfid_schedule, self._tracking_schedule):
+            schedule.reset()
+        self._ring = np.zeros((n, 8), dtype=np.uint16)
+        self._rfid: tuple[tuple[int, ...], ...] = tuple(() for _ in range(n))
+        self._fix = self._pose.copy()
+        self._ready = True
+        events = self._check_collisions()
+        return self._observe_and_inform(events)
+
+    def step(
+        self, commands: Commands = None
+    ) -> tuple[dict[str, Any], float, bool, bool, dict[str, Any]]:
+        """Advance by one kinematic step.
+
+        Parameters
+        ----------
+        commands : (N, 2) array_like, mapping or None
+            Drive commands (v_mps, omega_radps), see :data:`Commands`. A command holds until
+            replaced; the watchdog stops a robot whose last command is older than
+            ``command_timeout_s``.
+
+        Returns
+        -------
+        obs : dict
+        reward : float
+            Always 0.0 (the simulator has no task of its own).
+        terminated : bool
+            True once a collision stopped robots (``on_collision="stop"``).
+        truncated : bool
+            True once ``time_limit_s`` is reached.
+        info : dict
+        """
+        if not self._ready:
+            raise InputError("call reset() before step()")
+        self._apply_commands(commands)
+        now = self.time_s
+        cfg = self.config
+        target = self._command
+        if cfg.command_timeout_s is not None:
+            stale = now - self._last_command_s > cfg.command_timeout_s + 1e-9
+            if stale.any():
+                target = np.where(stale[:, None], 0.0, target)
+        wheels_target = wheel_targets(
+            target[:, 0],
+            target[:, 1],
+            wheel_base_m=self.body.wheel_base_m,
+            max_wheel_mps=cfg.drive.max_wheel_speed_mps,
+        )
+        if self._any_stopped:
+            wheels_target[self._stopped] = 0.0
+            self._wheels[self._stopped] = 0.0
+        self._wheels, mean = advance_wheels(self._wheels, wheels_target, self._step_s, cfg.drive)
+        # row 0: truth (true wheel diameters, slip); row 1: odometry (nominal encoder speeds)
+        wheel = np.empty((2,) + mean.shape)
+        wheel[1] = mean
+        np.multiply(mean, self._wheel_scale, out=wheel[0])
+        noise = cfg.noise
+        if noise.enabled and noise.wheel_slip_sd > 0.0:
+            assert self._rng is not None
+            wheel[0] *= 1.0 + noise.wheel_slip_sd * self._rng.standard_normal(mean.shape)
+        speed = 0.5 * (wheel[..., 0] + wheel[..., 1])
+        turn = (wheel[..., 1] - wheel[..., 0]) * (1.0 / self.body.wheel_base_m)
+        self._poses = integrate_arc(self._poses, speed, turn, self._step_s)
+        self._poses.flags.writeable = False
+        self._pose = self._poses[0]
+        self._odom = self._poses[1]
+        self._odom_twist = np.stack([speed[1], turn[1]], axis=1)
+        self._odom_twist.flags.writeable = False
+        self._steps += 1
+        events = self._check_collisions()
+        obs, info = self._observe_and_inform(events)
+        truncated = cfg.time_limit_s is not None and self.time_s >= cfg.time_limit_s - 1e-9
+        return obs, 0.0, self._terminated, truncated, info
+
+    def render(self) -> NDArray[np.uint8] | None:
+        """Return an RGB picture of the scene (``render_mode="rgb_array"``), else None.
+
+        Returns
+        -------
+        (H, W, 3) uint8 array or None
+            The floor with obstacles (gray), robots (blue discs, heading in red).
+        """
+        if self.render_mode is None or not self._ready:
+            return None
+        import cv2
+
+        frame = self._floor.frame
+        picture = cv2.cvtColor(self._floor.image, cv2.COLOR_GRAY2RGB)
+
+        def px(x_m: float, y_m: float) -> tuple[int, int]:
+            rc = frame.to_grid([x_m, y_m])
+            return int(round(rc[1])), int(round(rc[0]))
+
+        res = frame.resolution_m
+        obs = self._obstacles
+        for (x, y), r in zip(obs.cylinder_xy.tolist(), obs.cylinder_radius.tolist(), strict=True):
+            cv2.circle(picture, px(x, y), max(1, int(r / res)), (128, 128, 128), -1)
+        for j in range(obs.box_xy.shape[0]):
+            hx, hy = obs.box_half[j]
+            c, s = obs.box_cos[j], obs.box_sin[j]
+            corners = [(-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy)]
+            pts = [
+                px(obs.box_xy[j, 0] + c * a - s * b, obs.box_xy[j, 1] + s * a + c * b)
+                for a, b in corners
+            ]
+            cv2.fillPoly(picture, [np.array(pts, dtype=np.int32)], (128, 128, 128))
+        radius_px = max(1, int(self.body.radius_m / res))
+        for x, y, th in self._pose.tolist():
+            centre = px(x, y)
+            cv2.circle(picture, centre, radius_px, (40, 80, 220), -1)
+            tip = px(x + self.body.radius_m * np.cos(th), y + self.body.radius_m * np.sin(th))
+            cv2.line(picture, centre, tip, (220, 30, 30), max(1, radius_px // 5))
+        return picture
+
+    def close(self) -> None:
+        """Release resources (nothing to release; present for the gymnasium protocol)."""
+
+    # ------------------------------------------------------------------ internals
+    def _check_inside(self, poses: FloatArray, what: str) -> None:
+        inside = self._floor.frame.contains(poses[:, :2])
+        if not inside.all():
+            bad = [self.robot_names[i] for i in np.flatnonzero(~inside)]
+            raise InputError(
+                f"{what} of robot(s) {', '.join(bad)} lies off the map "
+                f"(x {self._lower[0]:g}..{self._upper[0]:g} m, "
+                f"y {self._lower[1]:g}..{self._upper[1]:g} m)"
+            )
+
+    def _apply_commands(self, commands: Commands) -> None:
+        if commands is None:
+            return
+        now = self.time_s
+        if isinstance(commands, Mapping):
+            for name, command in commands.items():
+                i = self._index.get(name)
+                if i is None:
+                    raise InputError(
+                        f"command for unknown robot {name!r}; robots are {list(self._index)}"
+                    )
+                pair = np.asarray(command, dtype=np.float64)
+                if pair.shape != (2,) or not np.all(np.isfinite(pair)):
+                    raise InputError(
+                        f"command for {name!r} must be two finite numbers "
+                        f"(v_mps, omega_radps), got {command}"
+                    )
+                self._command[i] = pair
+                self._last_command_s[i] = now
+            return
+        array = np.asarray(commands, dtype=np.float64)
+        n = len(self.robots)
+        if array.shape != (n, 2):
+            raise InputError(
+                f"commands must have shape ({n}, 2) of (v_mps, omega_radps), "
+                f"got shape {array.shape}"
+            )
+        if not np.all(np.isfinite(array)):
+            raise InputError("commands must be finite numbers")
+        self._command[:] = array
+        self._last_command_s[:] = now
+
+    def _check_collisions(self) -> list[CollisionEvent]:
+        contacts = find_contacts(
+            self._pose[:, :2], self.body.radius_m, self._obstacles, self._lower, self._upper
+        )
+        if not contacts and not self._active:
+            return []
+        now = self.time_s
+        current = [self._event(c, now) for c in contacts]
+        keys = {e.key() for e in current}
+        events = [e for e in current if e.key() not in self._active]
+        self._active = keys
+        if events and self.config.on_collision == "stop":
+            for c in contacts:
+                self._stopped[c.robot] = True
+                if c.kind == "robot":
+                    self._stopped[c.other] = True
+            self._wheels[self._stopped] = 0.0
+            self._any_stopped = True
+            self._terminated = True
+        return events
+
+    def _event(self, contact: Contact, now: float) -> CollisionEvent:
+        name = self.robot_names[contact.robot]
+        if contact.kind == "robot":
+            other = self.robot_names[contact.other]
+            return CollisionEvent(now, "robot", (name, other), other, contact.x_m, contact.y_m)
+        if contact.kind == "cylinder":
+            other = self._obstacles.cylinder_names[contact.other]
+            return CollisionEvent(now, "obstacle", (name,), other, contact.x_m, contact.y_m)
+        if contact.kind == "box":
+            other = self._obstacles.box_names[contact.other]
+            return CollisionEvent(now, "obstacle", (name,), other, contact.x_m, contact.y_m)
+        return CollisionEvent(now, "wall", (name,), "border", contact.x_m, contact.y_m)
+
+    def _observe_and_inform(
+        self, events: list[CollisionEvent]
+    ) -> tuple[dict[str, Any], dict[str, Any]]:
+        k = self._steps
+        pose = self._pose
+        cos = np.cos(pose[:, 2])
+        sin = np.sin(pose[:, 2])
+        floor = self._read_floor(pose, cos, sin)
+        updated = []
+        if self._ring_schedule.due(k):
+            self._ring = self._read_ring(pose)
+            self._ring.flags.writeable = False
+            updated.append("ring")
+        if self._rfid_schedule.due(k):
+            self._rfid = self._read_rfid(pose)
+            updated.append("rfid")
+        tracking = None
+        if self._tracking_schedule.due(k):
+            self._fix = self._tracking_fix(pose)
+            self._fix.flags.writeable = False
+            tracking = self._tracking_sample(pose)
+            updated.append("pose")
+            if self.tracking_log is not None:
+                self.tracking_log.append(self.time_s, self.robot_names, tracking)
+        now = self.time_s
+        obs = {
+            "time_s": now,
+            "ring": self._ring,
+            "floor": floor,
+            "rfid": self._rfid,
+            "odom": self._odom,
+            "odom_twist": self._odom_twist,
+            "pose": self._fix,
+        }
+        info = {
+            "time_s": now,
+            "true_pose": pose,
+            "events": events,
+            "updated": frozenset(updated),
+            "stopped": self._stopped.copy(),
+            "tracking": tracking,
+        }
+        return obs, info
+
+    def _read_floor(self, pose: FloatArray, cos: FloatArray, sin: FloatArray) -> NDArray[np.uint16]:
+        fx = self._floor_xy[:, 0]
+        fy = self._floor_xy[:, 1]
+        c = cos[:, None]
+        s = sin[:, None]
+        x = pose[:, 0:1] + c * fx - s * fy
+        y = pose[:, 1:2] + s * fx + c * fy
+        gray = self._sampler.gray(x, y)
+        value = self._floor_black + self._floor_span * floor_shape(gray)
+        noise = self.config.noise
+        if noise.enabled and noise.floor:
+            assert self._rng is not None
+            value *= 1.0 + self._floor_noise_rel * self._rng.standard_normal(value.shape)
+        return _to_ticks(value)
+
+    def _read_ring(self, pose: FloatArray) -> NDArray[np.uint16]:
+        n = pose.shape[0]
+        radius = self.body.radius_m
+        xy = pose[:, :2]
+        yaw = pose[:, 2:3] + self._ring_yaw  # (N, 8)
+        origin = np.empty((n, 8, 1, 2))
+        origin[:, :, 0, 0] = pose[:, 0:1] + radius * np.cos(yaw)
+        origin[:, :, 0, 1] = pose[:, 1:2] + radius * np.sin(yaw)
+        ray = yaw[:, :, None] + self._ray_offsets  # (N, 8, K)
+        direction = np.empty(ray.shape + (2,))
+        direction[..., 0] = np.cos(ray)
+        direction[..., 1] = np.sin(ray)
+        reach = radius + RING_RANGE_M
+        dist = np.full(ray.shape, np.inf)
+        near_wall = (
+            (xy[:, 0] - reach < self._lower[0])
+            | (xy[:, 1] - reach < self._lower[1])
+            | (xy[:, 0] + reach > self._upper[0])
+            | (xy[:, 1] + reach > self._upper[1])
+        )
+        if near_wall.any():
+            rows = np.flatnonzero(near_wall)
+            dist[rows] = ray_rectangle_exit_distance(
+                origin[rows], direction[rows], self._lower, self._upper
+            )
+        if n > 1:
+            diff = xy[:, None, :] - xy[None, :, :]
+            d2 = np.einsum("ijk,ijk->ij", diff, diff)
+            np.fill_diagonal(d2, np.inf)
+            pi, pj = np.nonzero(d2 < (reach + radius) ** 2)
+            if pi.size:
+                hit = ray_circle_distance(
+                    origin[pi], direction[pi], xy[pj][:, None, None, :], np.full(1, radius)
+                )
+                np.minimum.at(dist, pi, hit)
+        obstacles = self._obstacles
+        if obstacles.cylinder_xy.shape[0]:
+            diff = xy[:, None, :] - obstacles.cylinder_xy[None, :, :]
+            dc = np.sqrt(np.einsum("ijk,ijk->ij", diff, diff))
+            pi, pj = np.nonzero(dc < reach + obstacles.cylinder_radius[None, :])
+            if pi.size:
+                hit = ray_circle_distance(
+                    origin[pi],
+                    direction[pi],
+                    obstacles.cylinder_xy[pj][:, None, None, :],
+                    obstacles.cylinder_radius[pj][:, None, None],
+                )
+                np.minimum.at(dist, pi, hit)
+        if obstacles.box_xy.shape[0]:
+            diff = xy[:, None, :] - obstacles.box_xy[None, :, :]
+            db = np.sqrt(np.einsum("ijk,ijk->ij", diff, diff))
+            pi, pj = np.nonzero(db < reach + obstacles.box_bounding_radius[None, :])
+            if pi.size:
+                hit = ray_box_distance(
+                    origin[pi],
+                    direction[pi],
+                    obstacles.box_xy[pj][:, None, None, :],
+                    obstacles.box_half[pj][:, None, None, :],
+                    obstacles.box_cos[pj][:, None, None],
+                    obstacles.box_sin[pj][:, None, None],
+                )
+                np.minimum.at(dist, pi, hit)
+        # fitted response per ray (1 um floor avoids 1/0), strongest ray of each cone
+        d = np.maximum(dist, 1e-6)
+        base = RING_GAIN_TICKS_M2 / (d * d) - RING_OFFSET_TICKS
+        value = np.max(base * self._ray_attenuation, axis=2)
+        noise = self.config.noise
+        if noise.enabled and noise.ring_sd_ticks > 0.0:
+            assert self._rng is not None
+            value += noise.ring_sd_ticks * self._rng.standard_normal(value.shape)
+        return _to_ticks(value)
+
+    def _read_rfid(self, pose: FloatArray) -> tuple[tuple[int, ...], ...]:
+        n = pose.shape[0]
+        if self._tag_xy.shape[0] == 0:
+            return tuple(() for _ in range(n))
+        diff = pose[:, None, :2] - self._tag_xy[None, :, :]
+        d2 = np.einsum("ijk,ijk->ij", diff, diff)
+        within = d2 <= self.body.rfid_range_m**2 * (1.0 + 1e-12)
+        out: list[tuple[int, ...]] = [()] * n
+        for i in np.flatnonzero(within.any(axis=1)):
+            cols = np.flatnonzero(within[i])
+            order = cols[np.argsort(d2[i, cols], kind="stable")]
+            out[i] = tuple(int(t) for t in self._tag_ids[order])
+        return tuple(out)
+
+    def _tracking_fix(self, pose: FloatArray) -> FloatArray:
+        noise = self.config.noise
+        fix = pose.copy()
+        if noise.enabled and (noise.pose_fix_sd_m > 0 or noise.pose_fix_heading_sd_rad > 0):
+            assert self._rng is not None
+            draw = self._rng.standard_normal(pose.shape)
+            fix[:, :2] += noise.pose_fix_sd_m * draw[:, :2]
+            fix[:, 2] = wrap_angle(fix[:, 2] + noise.pose_fix_heading_sd_rad * draw[:, 2])
+        return fix
+
+    def _tracking_sample(self, pose: FloatArray) -> FloatArray:
+        noise = self.config.noise
+        sample = pose.copy()
+        if noise.enabled and noise.tracking_log_sd_m > 0:
+            assert self._rng is not None
+            sample[:, :2] += noise.tracking_log_sd_m * self._rng.standard_normal((pose.shape[0], 2))
+        return sample
+
+
+def _to_ticks(value: FloatArray) -> NDArray[np.uint16]:
+    """Round raw sensor values to uint16 ticks, clipped to 0..65535."""
+    out: NDArray[np.uint16] = np.minimum(np.maximum(np.rint(value), 0.0), 65535.0).astype(np.uint16)
+    return out
