@@ -2,31 +2,25 @@
 
 from __future__ import annotations
 
+from auranav.bus.errors import StaleError
 from auranav.errors import AuranavError
 
 
-class StaleInput(AuranavError):
+class StaleInput(StaleError):
     """A perceptual schema's input is missing or older than its allowed age: a fault, not a zero.
+
+    The bus's :class:`~auranav.bus.errors.StaleError` raised by a perceptual schema; the age is
+    measured from the message's own ``stamp_s`` (when it was true) on the bus clock.
 
     Parameters
     ----------
     topic : str
         The topic whose latest value is too old (or never arrived).
-    age_s : float or None
-        Age of the latest value on the bus clock, in seconds; None if nothing arrived yet.
+    age_s : float
+        Age of the latest value on the bus clock, in seconds; ``inf`` if nothing arrived yet.
     max_age_s : float
         The configured maximum age, in seconds.
     """
-
-    def __init__(self, topic: str, age_s: float | None, max_age_s: float) -> None:
-        self.topic = topic
-        self.age_s = age_s
-        self.max_age_s = max_age_s
-        if age_s is None:
-            text = f"no message on {topic} yet (max age {max_age_s:.3f} s)"
-        else:
-            text = f"input {topic} is stale: age {age_s:.3f} s > max age {max_age_s:.3f} s"
-        super().__init__(text)
 
 
 class SchemaFault(AuranavError):

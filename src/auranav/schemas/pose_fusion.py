@@ -65,6 +65,8 @@ class PoseFusion:
         """
         self._odom = odom
         self._odom_stamp_s = stamp_s
+        if self._offset is None and self._fix is not None:
+            self._offset = self._fix.compose(odom.inverse())  # first odometry after a fix
 
     def add_fix(self, fix: Pose2, stamp_s: float) -> None:
         """Take a tracking fix (map frame) and update the odom->map offset.

@@ -18,11 +18,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from enum import Enum
-from typing import ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
+from auranav.bus.bus import Bus
 from auranav.bus.messages import Message
 from auranav.errors import InputError
 from auranav.services.topology import LegView, TagInfo, TagRole, Topology
+
+if TYPE_CHECKING:
+    from auranav.bus.services import ServiceServer
 
 
 class Waypoint(Enum):
@@ -245,3 +249,50 @@ class Beacon:
         if tag_id == initial_tag and index == 0:
             return WaypointAnswer(tag_id, Waypoint.START, False, None)
         return WaypointAnswer(tag_id, Waypoint.TRANSIT, False, None)
+
+
+# --- the bus services -------------------------------------------------------------------------
+
+BEACON_IDENTIFY = "/beacon/identify"
+"""Service: TagQuery -> TagAnswer."""
+BEACON_LEG = "/beacon/leg"
+"""Service: LegQuery -> LegAnswer."""
+BEACON_WAYPOINT = "/beacon/waypoint"
+"""Service: WaypointQuery -> WaypointAnswer."""
+
+
+def serve_beacon(bus: Bus, beacon: Beacon) -> list[ServiceServer[Any, Any]]:
+    """Serve the beacon's three questions on ``bus``.
+
+    Parameters
+    ----------
+    bus : Bus
+        The bus of the beacon's node.
+    beacon : Beacon
+        The answers.
+
+    Returns
+    -------
+    list of ServiceServer
+        The three servers (``close()`` them to stop).
+    """
+
+    def identify(q: TagQuery) -> TagAnswer:
+        info = beacon.identify(q.tag_id)
+        return TagAnswer(info.tag_id, info.role, info.station)
+
+    return [
+        bus.serve(BEACON_IDENTIFY, TagQuery, TagAnswer, identify),
+        bus.serve(
+            BEACON_LEG,
+            LegQuery,
+            LegAnswer,
+            lambda q: beacon.leg(q.initial_tag, q.target_tag, q.last_tag),
+        ),
+        bus.serve(
+            BEACON_WAYPOINT,
+            WaypointQuery,
+            WaypointAnswer,
+            lambda q: beacon.waypoint(q.initial_tag, q.target_tag, q.last_tag, q.tag_id),
+        ),
+    ]

@@ -1,0 +1,88 @@
+"""Curvature of a path from its along field, and the message move-to-target sends it in.
+
+move-to-target knows the leg's along field; move-robot's heading law adds ``v * kappa`` as a
+feed-forward. The curvature travels on ``/R/path_curvature`` as plain data.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+from auranav.bus import topics
+from auranav.bus.messages import Message
+from auranav.fields.vector_field import VectorField
+from auranav.schemas.planar import wrap_angle
+
+
+@dataclass(frozen=True, slots=True)
+class PathCurvature(Message):
+    """The path's curvature at the robot, as estimated by move-to-target.
+
+    Parameters
+    ----------
+    sender : str
+        Schema that estimated it.
+    curvature_per_m : float
+        Signed curvature in 1/m, positive when the path turns left (counter-clockwise).
+    stamp_s : float
+        Bus time of the estimate, in seconds.
+    """
+
+    TYPE_NAME: ClassVar[str] = "schemas.PathCurvature"
+    sender: str
+    curvature_per_m: float
+    stamp_s: float
+
+
+def path_curvature_topic(robot: str) -> str:
+    """Return ``/R/path_curvature``.
+
+    Parameters
+    ----------
+    robot : str
+        Robot name.
+
+    Returns
+    -------
+    str
+    """
+    return topics.join(robot, "path_curvature")
+
+
+def along_curvature(field: VectorField, x_m: float, y_m: float, lookahead_m: float) -> float:
+    """Return the curvature of the along field's streamline at (x, y), looking ahead.
+
+    The field is sampled at the point and at ``lookahead_m`` along its direction there; the
+    curvature is the change of direction over that distance.
+
+    Parameters
+    ----------
+    field : VectorField
+        An along-path field.
+    x_m, y_m : float
+        The point, world frame, in metres.
+    lookahead_m : float
+        Sampling distance ahead, in metres.
+
+    Returns
+    -------
+    float
+        Curvature in 1/m (positive: turning left); 0 where the field or the point ahead is
+        undefined.
+    """
+    here = field.at(np.array([x_m, y_m]))
+    norm = math.hypot(float(here[0]), float(here[1]))
+    if norm == 0.0:
+        return 0.0
+    ahead_point = np.array([x_m + lookahead_m * here[0] / norm, y_m + lookahead_m * here[1] / norm])
+    if not bool(field.contains(ahead_point)):
+        return 0.0
+    ahead = field.at(ahead_point)
+    if not np.any(ahead):
+        return 0.0
+    turn = wrap_angle(math.atan2(ahead[1], ahead[0]) - math.atan2(here[1], here[0]))
+    return turn / lookahead_m

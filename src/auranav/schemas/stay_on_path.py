@@ -1,0 +1,92 @@
+"""stay-on-path (thesis 6.4.5): pull back to the centre line; leaving the band stops the robot."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from auranav.bus.bus import Bus
+from auranav.bus.messages import ActionKind
+from auranav.schemas.config import SchemaConfig
+from auranav.schemas.get_pose import GetPose
+from auranav.schemas.get_vectorfield import GetVectorField
+from auranav.schemas.ids import SchemaId
+from auranav.schemas.messages import LegGoal
+from auranav.schemas.motor_schema import MotorSchema
+from auranav.schemas.status import Status
+from auranav.services.field_server import FieldSource
+
+
+class StayOnPath(MotorSchema):
+    """Output ``gain_mps`` times the leg's toward field at the pose.
+
+    Outside the field's tolerance band the robot is stopped (an INTERRUPT action, which
+    move-robot latches) and the schema fails with the reason. It never succeeds by itself: the
+    plan sequencer re-goals it at every waypoint (thesis 6.4.5).
+
+    Parameters
+    ----------
+    robot : str
+        Robot name.
+    config : SchemaConfig
+        All schema settings.
+    fields : FieldSource
+        The field server handing out leg fields by key.
+    """
+
+    schema_id = SchemaId.STAY_ON_PATH
+    goal_type = LegGoal
+
+    def __init__(self, robot: str, config: SchemaConfig, fields: FieldSource) -> None:
+        super().__init__(robot, config)
+        self._fields = fields
+
+    @property
+    def period_s(self) -> float:
+        """Tick period from ``config.stay_on_path``."""
+        return self.config.stay_on_path.period_s
+
+    def setup(self, bus: Bus) -> None:
+        """Connect the pose and the beacon.
+
+        Parameters
+        ----------
+        bus : Bus
+            The robot's bus.
+        """
+        self._pose = GetPose(self.robot, self.config.perception)
+        self._pose.setup(bus)
+        self._vectorfield = GetVectorField(self._fields, self.config.service_timeout_s)
+        self._vectorfield.setup(bus)
+
+    def initialise(self) -> None:
+        """Ask for the leg."""
+        assert isinstance(self.goal, LegGoal)
+        self._vectorfield.request(self.goal)
+        self.feedback_message = "asking the beacon for the leg"
+
+    def update(self) -> Status:
+        """Output the toward-field vector, or stop and fail outside the band.
+
+        Returns
+        -------
+        Status
+            RUNNING, or FAILURE when the robot left the tolerance band.
+        """
+        leg = self._vectorfield.poll()
+        if leg is None:
+            return Status.RUNNING
+        pose = self._pose.get().value
+        point = np.array([pose.x_m, pose.y_m])
+        key = self._vectorfield.leg.leg_key if self._vectorfield.leg else "?"
+        if not bool(leg.toward.contains(point)):
+            self.output = (0.0, 0.0)
+            self.output_kind = ActionKind.INTERRUPT
+            return self.fail(
+                f"left the tolerance band (+-{leg.band_m:.3f} m) of leg {key} at "
+                f"({pose.x_m:.3f}, {pose.y_m:.3f}) m"
+            )
+        vector = leg.toward.at(point)
+        gain = self.config.stay_on_path.gain_mps
+        self.output = (gain * float(vector[0]), gain * float(vector[1]))
+        self.feedback_message = f"on leg {key}"
+        return Status.RUNNING
