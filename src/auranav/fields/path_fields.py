@@ -224,8 +224,14 @@ def dye_contours(
     side = np.zeros((h, w), dtype=np.float64)
     keep = ~proj.beyond_end
     side[lr[keep], lc[keep]] = np.where(proj.side[keep] > 0, 1.0, -1.0)
-    blue = outline & (side < 0)
-    red = outline & (side > 0)
+    outline &= side != 0  # cut an open path's outline at its ends
+    # Dye each connected piece of the outline by the side most of its pixels lie on, which is
+    # robust to the odd pixel at a sharp corner whose nearest centre point is ambiguous.
+    labels, count = ndi.label(outline, structure=np.ones((3, 3), bool))
+    vote = ndi.sum_labels(side, labels, index=np.arange(1, count + 1))
+    piece_side = np.concatenate([[0.0], np.sign(vote)])
+    blue = outline & (piece_side[labels] < 0)
+    red = outline & (piece_side[labels] > 0)
     if not blue.any() or not red.any():
         raise InputError(
             f"a corridor of half-width {corridor_px * shape.frame.resolution_m:g} m leaves no "

@@ -238,6 +238,9 @@ def _centre_on_cross_section(
     w = ndi.map_coordinates(line, [sample[..., 0], sample[..., 1]], order=1, mode="constant")
     mass = w.sum(axis=1)
     offset = (w * s[None, :]).sum(axis=1) / np.maximum(mass, 1e-12)
+    # The skeleton is within a pixel of the centre except at corners, where the cross-section
+    # runs through the corner's bulk: clamp and smooth the shift so the curve never folds.
+    offset = _smooth(np.clip(offset, -1.0, 1.0)[:, None], closed, 2.0 / SAMPLE_SPACING_PX)[:, 0]
     return points + offset[:, None] * normal, mass * step
 
 
@@ -456,15 +459,23 @@ def project_to_centre_line(
             ((qr[k] - p[i, 0]) * d[i, 0] + (qc[k] - p[i, 1]) * d[i, 1]) * inv_length2[i]
         )
 
-    # Newton-like walk along the evenly spaced polyline to the segment holding the foot point.
+    # Newton-like walk along the evenly spaced polyline to the segment holding the foot point;
+    # the step cap halves whenever the walk turns round (at a corner it would jump to and fro).
     active = np.arange(seg.size)
-    for _ in range(16):
+    cap = np.full(seg.size, 32, dtype=np.intp)
+    previous = np.zeros(seg.size, dtype=np.intp)
+    for _ in range(40):
         i = seg[active]
-        step = np.clip(np.floor(along(active, i)), -32, 32).astype(np.intp)
+        raw = np.floor(along(active, i)).astype(np.intp)
+        turned = (raw * previous[active]) < 0
+        cap[active] = np.where(turned, np.maximum(cap[active] // 2, 1), cap[active])
+        step = np.clip(raw, -cap[active], cap[active])
         new = (i + step) % n if shape.closed else np.clip(i + step, 0, last)
         moved = new != i
         seg[active] = new
-        active = active[moved]
+        previous[active] = np.sign(step)
+        stuck = turned & (cap[active] == 1) & (np.abs(step) == 1)
+        active = active[moved & ~stuck]
         if active.size == 0:
             break
     # The foot is on the segment found or a neighbour (a vertex between two segments).
