@@ -60,6 +60,24 @@ def test_figure_2_8_ends_in_a_local_minimum_that_local_minima_lists() -> None:
     assert 24 <= row <= 33 and 16 <= col <= 27
 
 
+@pytest.mark.parametrize("step_m", [0.5, 0.2])
+def test_outcomes_from_many_starts_agree_with_the_minima_of_the_map(step_m: float) -> None:
+    # regression: a slow zig-zag down a narrow valley (e.g. from cell (31, 21) of fig. 2.6) is
+    # progress, not an oscillation
+    for example in (figure_2_6_map(), figure_2_8_map()):
+        pmap = _thesis_map(example)
+        listed = {tuple(c) for c in local_minima(pmap.value, free=~example.obstacles).cells}
+        starts = np.argwhere(~example.obstacles)[::17].tolist() + [[31, 21], [43, 11]]
+        for r, c in starts:
+            result = descend(pmap, step_m=step_m, start_cell=(r, c))
+            if result.outcome is Outcome.LOCAL_MINIMUM:
+                assert result.minimum_cell in listed
+            else:
+                assert result.outcome in (Outcome.REACHED, Outcome.LEFT_MAP), result.message
+        if example.start_cell == (44, 6) and len(listed) == 1:
+            assert descend(pmap, step_m=step_m, start_cell=(31, 21)).outcome is Outcome.REACHED
+
+
 def test_the_same_descent_reaches_the_goal_with_a_smaller_step() -> None:
     example = figure_2_6_map()
     result = descend(_thesis_map(example), step_m=0.1, start_cell=example.start_cell)
@@ -97,7 +115,7 @@ def test_a_limit_cycle_is_an_oscillation() -> None:
     pmap = PotentialMap(frame, r, force, goal, np.zeros_like(goal))
     result = descend(pmap, step_m=0.05, start_m=frame.to_world(10, 4), max_steps=5000)
     assert result.outcome is Outcome.OSCILLATION, result.message
-    assert "times" in result.message  # found by the cycle rule (re-entered cell)
+    assert "no new low" in result.message
     radius = np.hypot(*(result.path_m - frame.to_world(10, 10)).T)
     assert radius[50:] == pytest.approx(0.6, abs=0.06)
 
@@ -202,7 +220,5 @@ def test_bad_arguments_are_refused_with_the_value() -> None:
         descend(pmap, step_m=0.5, start_m=(np.nan, 1.0))
     with pytest.raises(InputError, match="max_steps must be a non-negative integer, got -1"):
         descend(pmap, step_m=0.5, start_cell=(1, 1), max_steps=-1)
-    with pytest.raises(InputError, match="max_cell_entries must be an integer >= 1, got 0"):
-        descend(pmap, step_m=0.5, start_cell=(1, 1), max_cell_entries=0)
-    with pytest.raises(InputError, match="trap_radius_m .* got -1.0"):
-        descend(pmap, step_m=0.5, start_cell=(1, 1), trap_radius_m=-1.0)
+    with pytest.raises(InputError, match="patience_steps must be an integer >= 1, got 0"):
+        descend(pmap, step_m=0.5, start_cell=(1, 1), patience_steps=0)

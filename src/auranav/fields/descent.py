@@ -11,19 +11,20 @@ that direction. The descent stops with the first rule that applies, checked in t
    walking through it.
 3. Stall: the sampled force is (numerically) zero, at most ``1e-9`` times the map's strongest
    force. ``LOCAL_MINIMUM`` if a local minimum of the potential (:func:`local_minima`, on the
-   free cells, minima touching the goal excluded) lies within ``trap_radius_m + 1.5`` cells;
-   otherwise ``STALLED`` (a saddle, a ridge, or a region the field does not cover, such as
-   cells a navigation function cannot reach).
+   free cells, minima touching the goal excluded) lies within 1.5 cells; otherwise ``STALLED``
+   (a saddle, a ridge, or a region the field does not cover, such as cells a navigation
+   function cannot reach).
 4. ``STEP_LIMIT``: ``max_steps`` steps were taken.
 5. ``LEFT_MAP``: the next point lies off the grid; it is the last point of the path.
-6. Trapped: (a) the last ``W = ceil(4 trap_radius_m / step_m) + 1`` points all lie within
-   ``trap_radius_m`` of their mean (a straight run of W fixed steps cannot: it spans
-   ``(W-1) step_m >= 4 trap_radius_m``), or (b) the path enters one cell for the
-   ``max_cell_entries + 1``-th time (a cycle). Then ``LOCAL_MINIMUM`` if a local minimum (as in
-   3.) lies within ``trap_radius_m + 1.5`` cells of the trap's centre (the mean, or the
-   re-entered cell), else ``OSCILLATION``: the agent moves for ever without settling at a
-   spurious minimum, e.g. it overshoots the goal back and forth (the thesis's
-   "konstantes Uberschwingen" of the linear attraction, 2.1.1) or circles in a vortex field.
+6. No progress: the potential at the path's points (bilinear between the finite values of the
+   four surrounding cells) has not set a new low for ``patience_steps`` steps. A descent that
+   makes progress, even zig-zagging slowly down a narrow valley, keeps setting new lows; one
+   that jitters round a minimum, overshoots or circles does not. Then ``LOCAL_MINIMUM`` if a
+   local minimum (as in 3.) lies within ``r + 1.5`` cells of the mean of those last points,
+   ``r`` being their largest distance from the mean; else ``OSCILLATION``: the agent moves for
+   ever without settling at a spurious minimum, e.g. it overshoots the goal back and forth (the
+   thesis's "konstantes Uberschwingen" of the linear attraction, 2.1.1) or circles in a vortex
+   field.
 
 A ``LOCAL_MINIMUM`` result names the minimum's representative cell, one of the cells that
 :func:`~auranav.fields.grid_potential.local_minima` lists.
@@ -132,13 +133,35 @@ def _bilinear(force: NDArray[np.float32], row: float, col: float) -> tuple[float
     h, w = force.shape[:2]
     r = min(max(row, 0.0), h - 1.0)
     c = min(max(col, 0.0), w - 1.0)
-    r0, c0 = min(int(r), h - 2) if h > 1 else 0, min(int(c), w - 2) if w > 1 else 0
+    r0, c0 = min(int(r), max(h - 2, 0)), min(int(c), max(w - 2, 0))
     fr, fc = r - r0, c - c0
     r1, c1 = min(r0 + 1, h - 1), min(c0 + 1, w - 1)
     top = (1 - fc) * force[r0, c0].astype(np.float64) + fc * force[r0, c1]
     bottom = (1 - fc) * force[r1, c0].astype(np.float64) + fc * force[r1, c1]
     v = (1 - fr) * top + fr * bottom
     return (float(v[0]), float(v[1]))
+
+
+def _bilinear_value(value: NDArray[np.floating], row: float, col: float) -> float:
+    """Sample an (H, W) grid bilinearly, using only the finite ones of the four corners."""
+    h, w = value.shape
+    r = min(max(row, 0.0), h - 1.0)
+    c = min(max(col, 0.0), w - 1.0)
+    r0, c0 = min(int(r), max(h - 2, 0)), min(int(c), max(w - 2, 0))
+    r1, c1 = min(r0 + 1, h - 1), min(c0 + 1, w - 1)
+    fr, fc = r - r0, c - c0
+    total = weight = 0.0
+    for rr, cc, wgt in (
+        (r0, c0, (1 - fr) * (1 - fc)),
+        (r0, c1, (1 - fr) * fc),
+        (r1, c0, fr * (1 - fc)),
+        (r1, c1, fr * fc),
+    ):
+        v = float(value[rr, cc])
+        if math.isfinite(v) and wgt > 0:
+            total += wgt * v
+            weight += wgt
+    return total / weight if weight > 0 else math.inf
 
 
 def _start_point(
@@ -171,8 +194,7 @@ def descend(
     start_m: ArrayLike | None = None,
     start_cell: tuple[int, int] | None = None,
     max_steps: int = 10_000,
-    trap_radius_m: float | None = None,
-    max_cell_entries: int = 8,
+    patience_steps: int | None = None,
 ) -> Descent:
     """Follow the force field of a potential map from a start point with fixed steps.
 
@@ -189,11 +211,9 @@ def descend(
         Start cell (row, col); the descent starts at its centre.
     max_steps : int
         Most steps to take before giving up with ``STEP_LIMIT``; non-negative.
-    trap_radius_m : float, optional
-        Radius of the trap rule (module docstring, rule 6a), in metres; default
-        ``max(2 step_m, resolution)``.
-    max_cell_entries : int
-        How often the path may enter one cell before it counts as cycling (rule 6b); >= 1.
+    patience_steps : int, optional
+        Steps without a new low of the potential after which the descent counts as making no
+        progress (rule 6); >= 1; default ``max(20, ceil(2 resolution / step_m))``.
 
     Returns
     -------
@@ -204,15 +224,12 @@ def descend(
         raise InputError(f"step_m must be a positive number of metres, got {step_m}")
     if int(max_steps) != max_steps or max_steps < 0:
         raise InputError(f"max_steps must be a non-negative integer, got {max_steps}")
-    if int(max_cell_entries) != max_cell_entries or max_cell_entries < 1:
-        raise InputError(f"max_cell_entries must be an integer >= 1, got {max_cell_entries}")
     frame = pmap.frame
     res = frame.resolution_m
-    radius_m = max(2.0 * step_m, res) if trap_radius_m is None else float(trap_radius_m)
-    if not (math.isfinite(radius_m) and radius_m > 0):
-        raise InputError(f"trap_radius_m must be a positive number of metres, got {trap_radius_m}")
-    window = int(math.ceil(4.0 * radius_m / step_m)) + 1
-    search_cells = radius_m / res + 1.5
+    if patience_steps is None:
+        patience_steps = max(20, int(math.ceil(2.0 * res / step_m)))
+    if int(patience_steps) != patience_steps or patience_steps < 1:
+        raise InputError(f"patience_steps must be an integer >= 1, got {patience_steps}")
     x, y = _start_point(pmap, start_m, start_cell)
     h, w = frame.shape
     norms = np.hypot(pmap.force[..., 0], pmap.force[..., 1])
@@ -220,7 +237,8 @@ def descend(
     stall = _STALL_FRACTION * float(finite.max()) if finite.size else 0.0
     minima = _Minima(pmap)
     path: list[tuple[float, float]] = [(x, y)]
-    entries: dict[tuple[int, int], int] = {}
+    best = math.inf
+    best_step = 0
 
     def grid(px: float, py: float) -> tuple[float, float]:
         return (h - 0.5 - (py - frame.origin_m[1]) / res, (px - frame.origin_m[0]) / res - 0.5)
@@ -237,43 +255,41 @@ def descend(
         text = f"{outcome.value} {where} at ({px:.4g}, {py:.4g}) m after {steps} steps"
         return Descent(outcome, np.asarray(path, dtype=np.float64), minimum, text)
 
-    def trapped(row: float, col: float, why: str) -> Descent:
-        found = minima.near(row, col, search_cells)
+    def trapped(why: str) -> Descent:
+        recent = np.asarray(path[-patience_steps - 1 :])
+        centre = recent.mean(axis=0)
+        spread_cells = float(np.max(np.hypot(*(recent - centre).T))) / res
+        crow, ccol = grid(float(centre[0]), float(centre[1]))
+        found = minima.near(crow, ccol, spread_cells + 1.5)
         if found is not None:
             return done(Outcome.LOCAL_MINIMUM, f"(cell {found}; {why})", found)
         return done(Outcome.OSCILLATION, f"({why})")
 
     row, col = grid(x, y)
     cell = cell_of(row, col)
-    entries[cell] = 1
     while True:
         if pmap.goal[cell]:
             return done(Outcome.REACHED, f"in cell {cell}")
         if pmap.obstacles[cell]:
             return done(Outcome.HIT_OBSTACLE, f"in cell {cell}")
+        steps = len(path) - 1
         fx, fy = _bilinear(pmap.force, row, col)
         norm = math.hypot(fx, fy)
         if not norm > stall:  # also catches NaN
-            found = minima.near(row, col, search_cells)
+            found = minima.near(row, col, 1.5)
             if found is not None:
                 return done(Outcome.LOCAL_MINIMUM, f"(cell {found}; zero force)", found)
             return done(Outcome.STALLED, f"in cell {cell}")
-        if len(path) - 1 >= max_steps:
+        if steps >= max_steps:
             return done(Outcome.STEP_LIMIT, f"in cell {cell}")
+        level = _bilinear_value(pmap.value, row, col)
+        if steps == 0 or level < best - 1e-12 * max(1.0, abs(best)):
+            best, best_step = level, steps
+        elif steps - best_step >= patience_steps:
+            return trapped(f"no new low of the potential for {patience_steps} steps")
         x, y = x + step_m * fx / norm, y + step_m * fy / norm
         path.append((x, y))
         row, col = grid(x, y)
         if not (-0.5 <= row < h - 0.5 and -0.5 <= col < w - 0.5):
             return done(Outcome.LEFT_MAP, "past the edge")
-        new_cell = cell_of(row, col)
-        if new_cell != cell:
-            cell = new_cell
-            entries[cell] = entries.get(cell, 0) + 1
-            if entries[cell] > max_cell_entries and not (pmap.goal[cell] or pmap.obstacles[cell]):
-                return trapped(row, col, f"entered cell {cell} {entries[cell]} times")
-        if len(path) >= window and not (pmap.goal[cell] or pmap.obstacles[cell]):
-            recent = np.asarray(path[-window:])
-            centre = recent.mean(axis=0)
-            if np.max(np.hypot(*(recent - centre).T)) <= radius_m:
-                crow, ccol = grid(float(centre[0]), float(centre[1]))
-                return trapped(crow, ccol, f"last {window} points within {radius_m:.3g} m")
+        cell = cell_of(row, col)
