@@ -26,18 +26,16 @@ import heapq
 import logging
 import math
 from collections.abc import Callable
-from typing import TYPE_CHECKING, Generic, TypeVar
+from typing import Generic, TypeVar
 
+from auranav.bus.actions import ActionClient, ActionServer, CancelCallback, GoalCallback
 from auranav.bus.clock import Clock, SimClock, seconds_to_ns
 from auranav.bus.errors import StaleError, TopicTypeError
 from auranav.bus.inprocess import InProcessTransport
 from auranav.bus.messages import Message
+from auranav.bus.services import ServiceClient, ServiceServer
 from auranav.bus.topics import validate_segment, validate_topic
 from auranav.bus.transport import Subscription, Transport
-
-if TYPE_CHECKING:
-    from auranav.bus.actions import ActionClient, ActionServer, CancelCallback, GoalCallback
-    from auranav.bus.services import ServiceClient, ServiceServer
 
 M = TypeVar("M", bound=Message)
 Req = TypeVar("Req", bound=Message)
@@ -473,8 +471,6 @@ class Bus:
         ServiceServer
             Its ``close()`` stops serving.
         """
-        from auranav.bus.services import ServiceServer
-
         return ServiceServer(self, name, request_type, reply_type, handler)
 
     def service_client(
@@ -494,8 +490,6 @@ class Bus:
         ServiceClient
             The client.
         """
-        from auranav.bus.services import ServiceClient
-
         return ServiceClient(self, name, request_type, reply_type)
 
     def action_server(
@@ -526,8 +520,6 @@ class Bus:
         ActionServer
             ``publish_feedback``, ``succeed``, ``abort``, ``goal``, ``active``.
         """
-        from auranav.bus.actions import ActionServer
-
         return ActionServer(
             self, name, goal_type, feedback_type, result_type, on_goal=on_goal, on_cancel=on_cancel
         )
@@ -549,6 +541,4 @@ class Bus:
         ActionClient
             The client.
         """
-        from auranav.bus.actions import ActionClient
-
         return ActionClient(self, name, goal_type, feedback_type, result_type)
