@@ -158,6 +158,11 @@ class AmiroSim:
         return self._pose.copy()
 
     @property
+    def steps(self) -> int:
+        """Steps taken since the last reset."""
+        return self._steps
+
+    @property
     def step_s(self) -> float:
         """Kinematic step, seconds."""
         return self._step_s

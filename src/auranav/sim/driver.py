@@ -1,0 +1,155 @@
+"""The bus driver: makes an :class:`~auranav.sim.simulator.AmiroSim` the robots' hardware topics.
+
+Per robot ``R`` it publishes (DESIGN.md section 5, rates from ``SimConfig.rates``)
+``/R/proximity_floor/values`` (FloorValues, ``floor_publish_hz``), ``/R/proximity_ring/values``
+(RingValues, on every ring update, ``ring_hz``), ``/R/rfid_tag_list`` (RfidReading, every read,
+``rfid_hz``, also when empty), ``/R/odom`` (Odometry, ``odom_hz``) and ``/R/pose`` (PoseFix,
+``tracking_hz``, with the fix noise), and it subscribes ``/R/cmd_vel`` (DriveCommand). A command
+takes effect at the driver's next tick; the simulator's watchdog (``command_timeout_s``, 0.3 s)
+stops a robot whose commands stop arriving.
+
+Usage::
+
+    driver = SimDriver(sim, bus, seed=7)
+    executor.add(driver, rate_hz=driver.rate_hz)   # one simulator step per tick
+
+Messages are stamped with the bus clock; the simulator's time is the bus time since
+:meth:`SimDriver.start` (the first tick starts it). Collision events are kept in
+:attr:`SimDriver.events` and logged as warnings (there is no bus topic for them yet).
+"""
+
+from __future__ import annotations
+
+import logging
+from typing import Any
+
+from auranav.bus import (
+    Bus,
+    DriveCommand,
+    FloorValues,
+    Odometry,
+    Pose2D,
+    PoseFix,
+    Publisher,
+    RfidReading,
+    RingValues,
+    topics,
+)
+from auranav.sim.collisions import CollisionEvent
+from auranav.sim.schedule import RateSchedule
+from auranav.sim.simulator import AmiroSim
+
+_log = logging.getLogger(__name__)
+
+
+class _RobotPorts:
+    """The publishers of one robot."""
+
+    def __init__(self, bus: Bus, robot: str) -> None:
+        self.floor: Publisher[FloorValues] = bus.publisher(
+            topics.proximity_floor(robot), FloorValues
+        )
+        self.ring: Publisher[RingValues] = bus.publisher(topics.proximity_ring(robot), RingValues)
+        self.rfid: Publisher[RfidReading] = bus.publisher(topics.rfid_tag_list(robot), RfidReading)
+        self.odom: Publisher[Odometry] = bus.publisher(topics.odom(robot), Odometry)
+        self.pose: Publisher[PoseFix] = bus.publisher(topics.pose(robot), PoseFix)
+
+
+class SimDriver:
+    """Step a simulator on the bus and publish its sensors as the robots' topics.
+
+    Parameters
+    ----------
+    sim : AmiroSim
+        The model core (its ``config.rates`` set the publishing rates).
+    bus : Bus
+        The bus to publish on; its clock stamps every message.
+    seed : int or None
+        Passed to ``sim.reset`` at :meth:`start`.
+    """
+
+    def __init__(self, sim: AmiroSim, bus: Bus, *, seed: int | None = None) -> None:
+        self.sim = sim
+        self.bus = bus
+        self.seed = seed
+        rates = sim.config.rates
+        self.rate_hz = 1.0 / rates.step_s
+        """Tick rate the driver must be run at (one simulator step per tick), Hz."""
+        self._floor_schedule = RateSchedule(rates.floor_publish_hz, rates.step_s)
+        self._odom_schedule = RateSchedule(rates.odom_hz, rates.step_s)
+        self._ports = {name: _RobotPorts(bus, name) for name in sim.robot_names}
+        self._pending: dict[str, tuple[float, float]] = {}
+        for name in sim.robot_names:
+            bus.subscribe(topics.cmd_vel(name), DriveCommand, self._command_handler(name))
+        self.events: list[CollisionEvent] = []
+        """Every collision event so far."""
+        self.terminated = False
+        """True once a collision stopped robots."""
+        self.last_info: dict[str, Any] | None = None
+        """The simulator's info of the latest step."""
+        self._t0_s: float | None = None
+
+    def _command_handler(self, name: str) -> Any:
+        def on_command(message: DriveCommand) -> None:
+            self._pending[name] = (message.v_mps, message.omega_radps)
+
+        return on_command
+
+    @property
+    def started(self) -> bool:
+        """Whether :meth:`start` has run."""
+        return self._t0_s is not None
+
+    def start(self) -> None:
+        """Reset the simulator (seed ``seed``) and publish the readings at time 0."""
+        self._t0_s = self.bus.clock.now_s()
+        self._floor_schedule.reset()
+        self._odom_schedule.reset()
+        self._pending.clear()
+        obs, info = self.sim.reset(seed=self.seed)
+        self._publish(obs, info, 0)
+
+    def tick(self) -> None:
+        """Advance the simulator by one step with the commands received since the last tick."""
+        if self._t0_s is None:
+            self.start()
+            return
+        commands = dict(self._pending)
+        self._pending.clear()
+        obs, _, terminated, _, info = self.sim.step(commands)
+        self.terminated = terminated
+        self._publish(obs, info, self.sim.steps)
+
+    def _publish(self, obs: dict[str, Any], info: dict[str, Any], step_index: int) -> None:
+        assert self._t0_s is not None
+        self.last_info = info
+        stamp = self._t0_s + obs["time_s"]
+        for event in info["events"]:
+            self.events.append(event)
+            _log.warning(
+                "collision at %.3f s: %s touched %s (%s) at (%.3f, %.3f) m",
+                event.time_s,
+                " and ".join(event.robots),
+                event.other,
+                event.kind,
+                event.x_m,
+                event.y_m,
+            )
+        updated = info["updated"]
+        names = self.sim.robot_names
+        if self._floor_schedule.due(step_index):
+            for name, ticks in zip(names, obs["floor"].tolist(), strict=True):
+                self._ports[name].floor.publish(FloorValues(tuple(ticks), stamp))
+        if "ring" in updated:
+            for name, ticks in zip(names, obs["ring"].tolist(), strict=True):
+                self._ports[name].ring.publish(RingValues(tuple(ticks), stamp))
+        if "rfid" in updated:
+            for name, tag_ids in zip(names, obs["rfid"], strict=True):
+                self._ports[name].rfid.publish(RfidReading(tag_ids, stamp))
+        if self._odom_schedule.due(step_index):
+            rows = zip(names, obs["odom"].tolist(), obs["odom_twist"].tolist(), strict=True)
+            for name, (x, y, th), (v, w) in rows:
+                self._ports[name].odom.publish(Odometry(Pose2D(x, y, th), v, w, stamp))
+        if "pose" in updated:
+            for name, (x, y, th) in zip(names, obs["pose"].tolist(), strict=True):
+                self._ports[name].pose.publish(PoseFix(Pose2D(x, y, th), stamp))
