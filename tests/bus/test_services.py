@@ -101,3 +101,15 @@ def test_done_callback_runs_on_resolution(nodes: TwoNodes) -> None:
     future.add_done_callback(lambda f: seen.append(f.result().total))
     nodes.executor.run_until(0.01)
     assert seen == [2]
+
+
+def test_timeout_on_a_wall_clock_does_not_hang() -> None:
+    from auranav.bus.bus import Bus
+    from auranav.bus.clock import WallClock
+    from auranav.bus.executor import Executor
+
+    bus = Bus(clock=WallClock(speed=50.0))  # 0.5 clock seconds pass in 10 ms
+    future = bus.service_client(SERVICE, AddRequest, AddReply).call(AddRequest(1, 1), timeout_s=0.5)
+    assert Executor(bus).run_until_done(future.done, timeout_s=5.0)
+    assert isinstance(future.exception(), ServiceTimeout)
+    assert 0.5 <= bus.clock.now_s() < 5.0

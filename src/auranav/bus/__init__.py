@@ -13,6 +13,7 @@ Modules: :mod:`~auranav.bus.messages` (message types), :mod:`~auranav.bus.regist
 """
 
 from auranav.bus import topics
+from auranav.bus.actions import ActionClient, ActionServer, GoalHandle
 from auranav.bus.bus import Bus, Latest, Publisher, Timer
 from auranav.bus.clock import Clock, RealTimeClock, SimClock, WallClock, seconds_to_ns
 from auranav.bus.codec import Codec
@@ -48,11 +49,14 @@ from auranav.bus.messages import (
     RingValues,
 )
 from auranav.bus.registry import MessageRegistry, bus_registry
+from auranav.bus.services import ServiceClient, ServiceServer
 from auranav.bus.transport import Subscription, Transport
 
 __all__ = [
     "BUS_MESSAGE_TYPES",
+    "ActionClient",
     "ActionKind",
+    "ActionServer",
     "ActionStateError",
     "Bus",
     "BusError",
@@ -66,6 +70,7 @@ __all__ = [
     "Feedback",
     "FloorValues",
     "Future",
+    "GoalHandle",
     "GoalStatus",
     "InProcessTransport",
     "Job",
@@ -81,7 +86,9 @@ __all__ = [
     "RealTimeClock",
     "RfidReading",
     "RingValues",
+    "ServiceClient",
     "ServiceError",
+    "ServiceServer",
     "ServiceTimeout",
     "SimClock",
     "StaleError",

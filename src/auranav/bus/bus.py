@@ -429,16 +429,26 @@ class Bus:
             if not fired and self.transport.pending() == 0:
                 return count
 
+    def new_serial(self) -> int:
+        """Return the next number of this bus's deterministic counter (1, 2, 3, ...).
+
+        Returns
+        -------
+        int
+            A number never returned before by this bus.
+        """
+        self._id_count += 1
+        return self._id_count
+
     def new_id(self) -> str:
         """Return an id unique on this bus and, with unique node names, across buses.
 
         Returns
         -------
         str
-            ``"<node>/<number>"``, numbered deterministically from 1.
+            ``"<node>/<serial>"``, numbered deterministically from 1.
         """
-        self._id_count += 1
-        return f"{self.node}/{self._id_count}"
+        return f"{self.node}/{self.new_serial()}"
 
     def close(self) -> None:
         """Drop this bus's subscriptions and timers (the transport stays open)."""

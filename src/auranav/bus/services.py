@@ -136,8 +136,7 @@ class ServiceClient(Generic[Req, Rep]):
         self.reply_type = reply_type
         self._bus = bus
         self._pending: dict[str, tuple[Future[Rep], Timer]] = {}
-        number = int(bus.new_id().rsplit("/", 1)[1])
-        self.reply_topic = service_reply(name, bus.node, number)
+        self.reply_topic = service_reply(name, bus.node, bus.new_serial())
         self._requests = bus.publisher(service_request(name), ServiceRequest)
         self._subscription = bus.subscribe(self.reply_topic, ServiceReply, self._on_reply)
 
