@@ -130,3 +130,40 @@ def test_wall_clock_spin_sleeps_until_due() -> None:
     assert first + job.ticks + job.missed in (10, 11), (first, job.ticks, job.missed)
     # every tick ran at or after its grid time, never early
     assert all(t >= k * 100_000_000 for k, t in enumerate(ticks))
+
+
+def test_wall_clocks_with_one_start_agree() -> None:
+    first = WallClock()
+    second = WallClock(start_ns=first.start_ns)
+    a = first.now_ns()
+    b = second.now_ns()
+    c = first.now_ns()
+    assert a <= b <= c
+
+
+def test_stop_from_another_thread_ends_spin() -> None:
+    import threading
+
+    bus = Bus(clock=WallClock())
+    executor = Executor(bus)
+    ticks = [0]
+    executor.add(lambda: ticks.__setitem__(0, ticks[0] + 1), rate_hz=1000)
+    stopper = threading.Timer(0.05, executor.stop)
+    stopper.start()
+    executor.spin()  # returns once stopped; the test would time out otherwise
+    stopper.join()
+    assert ticks[0] >= 1
+    assert bus.clock.now_s() >= 0.05
+
+
+def test_executor_refuses_a_foreign_clock() -> None:
+    class Frozen:
+        def now_ns(self) -> int:
+            return 0
+
+        def now_s(self) -> float:
+            return 0.0
+
+    executor = Executor(Bus(clock=Frozen()))
+    with pytest.raises(TypeError, match="needs a SimClock or a real-time clock"):
+        executor.run_until(1.0)

@@ -110,13 +110,18 @@ class WallClock:
     ----------
     speed : float
         Clock seconds per real second (1 = real time, 10 = ten times faster).
+    start_ns : int or None
+        The ``time.monotonic_ns()`` reading that counts as clock time 0; default: now. Processes
+        on one machine that are given the same ``start_ns`` (and ``speed``) show the same time,
+        so their message stamps compare. Read it from :attr:`start_ns` to hand it on.
     """
 
-    def __init__(self, speed: float = 1.0) -> None:
+    def __init__(self, speed: float = 1.0, *, start_ns: int | None = None) -> None:
         if not speed > 0:
             raise ValueError(f"speed must be > 0, got {speed!r}")
         self.speed = float(speed)
-        self._start_real_ns = time.monotonic_ns()
+        self.start_ns = time.monotonic_ns() if start_ns is None else int(start_ns)
+        self._start_real_ns = self.start_ns
 
     def now_ns(self) -> int:
         """Return the clock time in nanoseconds.
