@@ -89,9 +89,11 @@ def rig() -> Rig:
 
 
 # --- a drawn two-station world ---------------------------------------------------------------
-# 0.6 m x 0.4 m at 5 mm/px. Station A (tag 1) at the left end of a straight line at y = 0.2 m,
-# its gateway tag 2 at x = 0.3 m, the "loop" leg 2 -> 3 continues to x = 0.5 m, then a descent
-# 3 -> 4 bends down to station B (tag 4) at (0.5, 0.05).
+# 0.6 m x 0.4 m at 5 mm/px, a straight line at y = 0.2 m: station A (tag 1) at x = 0.05, its
+# gateway tag 2 at x = 0.25, descent fork tag 3 at x = 0.43, a line tag 9 at (0.55, 0.2); the
+# descent bends down at x = 0.5 to station B (tag 4) at (0.5, 0.06). Legs overlap by at least
+# 0.15 m past their end tags (an RFID tag reads 0.10 m early).
+TAG_POSITIONS_M = {1: (0.05, 0.2), 2: (0.25, 0.2), 3: (0.43, 0.2), 9: (0.55, 0.2), 4: (0.5, 0.06)}
 
 TAGS = [
     TagInfo(1, TagRole.STATION, "A"),
@@ -126,9 +128,9 @@ def _leg_fields(points_m, band_m: float) -> LegFields:
 @pytest.fixture(scope="session")
 def world_fields() -> dict[str, LegFields]:
     return {
-        "leave-1-2": _leg_fields([(0.05, 0.2), (0.35, 0.2)], 0.03),
-        "transit-2-3": _leg_fields([(0.25, 0.2), (0.55, 0.2)], 0.05),
-        "descend-3-4": _leg_fields([(0.45, 0.2), (0.5, 0.2), (0.5, 0.05)], 0.03),
+        "leave-1-2": _leg_fields([(0.03, 0.2), (0.40, 0.2)], 0.03),
+        "transit-2-3": _leg_fields([(0.10, 0.2), (0.57, 0.2)], 0.05),
+        "descend-3-4": _leg_fields([(0.28, 0.2), (0.5, 0.2), (0.5, 0.04)], 0.03),
     }
 
 

@@ -103,6 +103,14 @@ def test_feedback_factor_zero_stops_and_stop_commands_zero(rig):
 def test_stale_pose_with_actions_is_a_fault(rig):
     schema, cmds = make(rig, "default")
     send(rig, "move_to_target", 0.1, 0.0)
+    assert rig.tick(schema) is Status.RUNNING  # just started: the first fix may be on its way
+    assert schema.feedback_message == "waiting for the first message on /amiro1/pose"
+    assert cmds == []
+    rig.at(0.49)
+    send(rig, "move_to_target", 0.1, 0.0)
+    assert rig.tick(schema) is Status.RUNNING
+    rig.at(0.51)
+    send(rig, "move_to_target", 0.1, 0.0)
     assert rig.tick(schema) is Status.FAILURE
     assert "/amiro1/pose is stale: no message yet" in schema.failure_reason
     assert cmds[-1].v_mps == 0.0

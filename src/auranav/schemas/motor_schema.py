@@ -5,11 +5,14 @@ schema (re)starts with a goal, ``update()`` every tick (never blocks, returns a
 :class:`~auranav.schemas.status.Status`), ``terminate(new_status)`` when it ends, is cancelled or
 pre-empted. The base class owns :meth:`MotorSchema.tick`: it calls ``update()``, turns faults
 (stale input, service errors, :class:`SchemaFault`) into FAILURE with the reason, scales the
-output by the feedback gain and publishes it on ``/R/interconnection``.
+output by the feedback gain and publishes it on ``/R/interconnection``. A message that has not
+arrived yet is tolerated for its topic's maximum age after the start (the schema runs without
+output meanwhile); after that, and for any message that went stale, it is a fault.
 """
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from typing import ClassVar
 
@@ -19,7 +22,7 @@ from auranav.bus.errors import BusError
 from auranav.bus.messages import ActionKind, Empty, Message, MotorAction
 from auranav.errors import InputError
 from auranav.schemas.config import SchemaConfig
-from auranav.schemas.errors import SchemaFault
+from auranav.schemas.errors import SchemaFault, StaleInput
 from auranav.schemas.ids import SchemaId
 from auranav.schemas.perception import FeedbackGain
 from auranav.schemas.status import Status
@@ -59,6 +62,7 @@ class MotorSchema(ABC):
         self.result: Message | None = None
         """What a successful run reports to its action client (None: nothing to say)."""
         self.ticks = 0
+        self._started_s = 0.0
         self._bus: Bus | None = None
         self._actions: Publisher[MotorAction] | None = None
         self._gain = FeedbackGain(robot, self.name)
@@ -136,6 +140,7 @@ class MotorSchema(ABC):
         self.failure_reason = ""
         self.result = None
         self.ticks = 0
+        self._started_s = self.now_s()
         self.status = Status.RUNNING
         self.initialise()
 
@@ -155,6 +160,14 @@ class MotorSchema(ABC):
         self.ticks += 1
         try:
             status = self.update()
+        except StaleInput as exc:
+            if math.isinf(exc.age_s) and self.now_s() - self._started_s <= exc.max_age_s:
+                # just started: the first message may still be on its way (not yet a fault)
+                self.output = None
+                self.feedback_message = f"waiting for the first message on {exc.topic}"
+                status = Status.RUNNING
+            else:
+                status = self.fail(str(exc))
         except (BusError, SchemaFault, InputError) as exc:
             status = self.fail(str(exc))
         self._publish()

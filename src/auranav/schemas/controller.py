@@ -1,0 +1,142 @@
+"""The schema controller of one robot: the five motor schemas, each behind its action.
+
+Every schema is served as the action ``/R/call_<schema>`` (thesis 5.1.1): a goal instantiates
+it (a new goal pre-empts the running one), a cancel deinstantiates it, its ``feedback_message``
+goes out as feedback when it changes, and its end comes back as the result: SUCCEEDED with the
+schema's :class:`~auranav.schemas.messages.SchemaResult`, or ABORTED with the failure reason.
+Each schema ticks at its own rate on the executor; an idle schema's tick does nothing.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from auranav.bus import topics
+from auranav.bus.actions import ActionServer
+from auranav.bus.bus import Bus
+from auranav.bus.executor import Executor, Job
+from auranav.bus.messages import GoalStatus, Message
+from auranav.schemas.avoid_obstacle import AvoidObstacle
+from auranav.schemas.config import SchemaConfig
+from auranav.schemas.ids import SchemaId
+from auranav.schemas.messages import SchemaFeedback, SchemaResult
+from auranav.schemas.motor_schema import MotorSchema
+from auranav.schemas.move_robot import MoveRobot
+from auranav.schemas.move_to_target import MoveToTarget
+from auranav.schemas.status import Status
+from auranav.schemas.stay_on_path import StayOnPath
+from auranav.schemas.wait_for_obstacle import WaitForObstacle
+from auranav.services.field_server import FieldSource
+
+
+class SchemaController:
+    """Host the motor schemas of one robot behind their actions.
+
+    Parameters
+    ----------
+    robot : str
+        Robot name.
+    config : SchemaConfig
+        All schema settings of the robot.
+    fields : FieldSource
+        The field server handing out leg fields by key (shared cache in one process).
+    """
+
+    def __init__(self, robot: str, config: SchemaConfig, fields: FieldSource) -> None:
+        self.robot = robot
+        self.config = config
+        self.schemas: dict[SchemaId, MotorSchema] = {
+            SchemaId.MOVE_ROBOT: MoveRobot(robot, config),
+            SchemaId.WAIT_FOR_OBSTACLE: WaitForObstacle(robot, config),
+            SchemaId.AVOID_OBSTACLE: AvoidObstacle(robot, config),
+            SchemaId.MOVE_TO_TARGET: MoveToTarget(robot, config, fields),
+            SchemaId.STAY_ON_PATH: StayOnPath(robot, config, fields),
+        }
+        self._servers: dict[SchemaId, ActionServer[Any, SchemaFeedback, SchemaResult]] = {}
+        self._sent_feedback: dict[SchemaId, str] = {}
+        self.jobs: list[Job] = []
+
+    def __getitem__(self, schema_id: SchemaId) -> MotorSchema:
+        return self.schemas[schema_id]
+
+    def attach(self, bus: Bus) -> None:
+        """Attach every schema to ``bus`` and serve its action.
+
+        Parameters
+        ----------
+        bus : Bus
+            The robot's bus.
+        """
+        for schema_id, schema in self.schemas.items():
+            schema.attach(bus)
+            self._servers[schema_id] = bus.action_server(
+                topics.call(self.robot, schema_id),
+                schema.goal_type,
+                SchemaFeedback,
+                SchemaResult,
+                on_goal=lambda goal, s=schema_id: self._on_goal(s, goal),
+                on_cancel=lambda status, s=schema_id: self._on_cancel(s, status),
+            )
+
+    def add_to(self, executor: Executor) -> list[Job]:
+        """Schedule every schema's tick at its configured rate.
+
+        Parameters
+        ----------
+        executor : Executor
+            The executor of the robot's bus.
+
+        Returns
+        -------
+        list of Job
+        """
+        for schema_id, schema in self.schemas.items():
+            job = executor.add(
+                lambda s=schema_id: self.tick(s),
+                rate_hz=1.0 / schema.period_s,
+                name=f"{self.robot}/{schema_id.value}",
+            )
+            self.jobs.append(job)
+        return self.jobs
+
+    def _on_goal(self, schema_id: SchemaId, goal: Message) -> None:
+        self._sent_feedback.pop(schema_id, None)
+        self.schemas[schema_id].start(goal)
+
+    def _on_cancel(self, schema_id: SchemaId, status: GoalStatus) -> None:
+        self.schemas[schema_id].stop()
+
+    def tick(self, schema_id: SchemaId) -> Status:
+        """Tick one schema and report feedback and its end to the action client.
+
+        Parameters
+        ----------
+        schema_id : SchemaId
+            Which schema.
+
+        Returns
+        -------
+        Status
+            The schema's status after the tick.
+        """
+        schema = self.schemas[schema_id]
+        if schema.status is not Status.RUNNING:
+            return schema.status
+        status = schema.tick()
+        server = self._servers.get(schema_id)
+        if server is None or not server.active:
+            return status
+        if schema.feedback_message and schema.feedback_message != self._sent_feedback.get(
+            schema_id
+        ):
+            self._sent_feedback[schema_id] = schema.feedback_message
+            server.publish_feedback(SchemaFeedback(schema.name, schema.feedback_message))
+        if status is Status.SUCCESS:
+            result = schema.result
+            if not isinstance(result, SchemaResult):
+                result = SchemaResult(schema.name, True)
+            server.succeed(result, schema.feedback_message)
+        elif status is Status.FAILURE:
+            reason = schema.failure_reason or "failed"
+            server.abort(reason, SchemaResult(schema.name, False, reason))
+        return status
