@@ -25,8 +25,7 @@ from auranav.schemas.messages import LegGoal, SchemaFeedback, SchemaResult
 from auranav.schemas.ring_response import ring_ticks_at
 from auranav.schemas.status import Status
 from auranav.services.beacon import Waypoint
-
-from conftest import TAG_POSITIONS_M  # noqa: I001  (tests/schemas/conftest.py)
+from conftest import TAG_POSITIONS_M
 
 ROBOT = "amiro1"
 RING_YAW_DEG = (157.5, 112.5, 67.5, 22.5, -22.5, -67.5, -112.5, -157.5)

@@ -9,6 +9,7 @@ Each schema ticks at its own rate on the executor; an idle schema's tick does no
 
 from __future__ import annotations
 
+from functools import partial
 from typing import Any
 
 from auranav.bus import topics
@@ -74,8 +75,8 @@ class SchemaController:
                 schema.goal_type,
                 SchemaFeedback,
                 SchemaResult,
-                on_goal=lambda goal, s=schema_id: self._on_goal(s, goal),
-                on_cancel=lambda status, s=schema_id: self._on_cancel(s, status),
+                on_goal=partial(self._on_goal, schema_id),
+                on_cancel=partial(self._on_cancel, schema_id),
             )
 
     def add_to(self, executor: Executor) -> list[Job]:
@@ -92,7 +93,7 @@ class SchemaController:
         """
         for schema_id, schema in self.schemas.items():
             job = executor.add(
-                lambda s=schema_id: self.tick(s),
+                partial(self._tick_job, schema_id),
                 rate_hz=1.0 / schema.period_s,
                 name=f"{self.robot}/{schema_id.value}",
             )
@@ -105,6 +106,9 @@ class SchemaController:
 
     def _on_cancel(self, schema_id: SchemaId, status: GoalStatus) -> None:
         self.schemas[schema_id].stop()
+
+    def _tick_job(self, schema_id: SchemaId) -> None:
+        self.tick(schema_id)
 
     def tick(self, schema_id: SchemaId) -> Status:
         """Tick one schema and report feedback and its end to the action client.
