@@ -291,14 +291,9 @@ def _smooth_unit(
     """Gaussian normalised convolution of a unit field over its valid pixels; unit result."""
     weight = valid.astype(np.float32)
     ksize = 2 * int(np.ceil(3.0 * sigma_px)) + 1
-    blur = [
-        cv2.GaussianBlur(a, (ksize, ksize), sigma_px, borderType=cv2.BORDER_CONSTANT)
-        for a in (
-            vectors[..., 0].astype(np.float32) * weight,
-            vectors[..., 1].astype(np.float32) * weight,
-        )
-    ]
-    v = np.stack(blur, axis=-1).astype(np.float64)
+    stacked = np.dstack([vectors[..., 0] * weight, vectors[..., 1] * weight]).astype(np.float32)
+    blur = cv2.GaussianBlur(stacked, (ksize, ksize), sigma_px, borderType=cv2.BORDER_CONSTANT)
+    v = blur.astype(np.float64)
     norm = np.hypot(v[..., 0], v[..., 1])
     ok = valid & (norm > 1e-6)
     out = np.zeros_like(vectors)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+import cv2
 import numpy as np
 from PIL import Image as PILImage
 from PIL import UnidentifiedImageError
@@ -78,14 +79,16 @@ def line_mask(image: Image, *, threshold: float = 0.5) -> BoolGrid:
     a = np.asarray(image)
     if a.dtype != np.uint8:
         raise InputError(f"image must be uint8, got {a.dtype}")
+    level = threshold * 255.0
     if a.ndim == 2:
-        gray = a.astype(np.float32) / 255.0
-    elif a.ndim == 3 and a.shape[2] in (3, 4):
+        return np.asarray(a < level)
+    if a.ndim == 3 and a.shape[2] == 3:
+        return np.asarray(cv2.cvtColor(np.ascontiguousarray(a), cv2.COLOR_RGB2GRAY) < level)
+    if a.ndim == 3 and a.shape[2] == 4:
         rgb = a[..., :3].astype(np.float32) / 255.0
         gray = rgb @ np.array([0.299, 0.587, 0.114], dtype=np.float32)
-        if a.shape[2] == 4:
-            alpha = a[..., 3].astype(np.float32) / 255.0
-            gray = alpha * gray + (1.0 - alpha)
+        alpha = a[..., 3].astype(np.float32) / 255.0
+        gray = alpha * gray + (1.0 - alpha)
     else:
         raise InputError(f"image must have shape (H, W), (H, W, 3) or (H, W, 4), got {a.shape}")
     return np.asarray(gray < threshold)

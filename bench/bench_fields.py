@@ -1,0 +1,157 @@
+"""Benchmark: both path fields of the AAL transit loop against a brute force of the original method.
+
+Fast path (timed end to end, best of 3, OpenCV limited to one thread): read transit.png, line
+mask, path analysis, along-path field, toward-path field.
+
+Reference (the original method, vectorised with numpy in chunks): for every white pixel the
+distance to every dyed pixel, keeping the nearest: blue and red contour for the along field,
+the centre line for the toward field. It is far too slow to run on every pixel, so it is timed
+on a random sample of white pixels (fixed seed) and extrapolated to all of them; the output says
+so and gives its distance evaluations per second.
+
+Data: $AURANAV_AAL_DATA or ../shared/data/aal relative to the repository (GPL-3.0 reference
+data, read only). Run: .venv/bin/python bench/bench_fields.py
+"""
+
+from __future__ import annotations
+
+import os
+import resource
+import sys
+import time
+import tracemalloc
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from auranav.fields.path_fields import (
+    along_path_field,
+    dye_contours,
+    nearest_feature,
+    oriented_shape,
+    toward_path_field,
+)
+from auranav.fields.path_image import line_mask, read_path_image
+from auranav.fields.path_shape import analyse_path
+
+RESOLUTION_M = 0.0025
+THESIS_WIDTH_M = 0.25
+"""Half-width of the original's tolerance band (DESIGN.md section 4): corridor and band."""
+DEFAULT_WIDTH_M = 0.05
+"""Our default corridor and band half-width."""
+SAMPLE = 1500
+REPEATS = 3
+
+
+def find_transit() -> Path | None:
+    repo = Path(__file__).resolve().parents[1]
+    for root in (os.environ.get("AURANAV_AAL_DATA", ""), str(repo.parent / "shared/data/aal")):
+        if root and (Path(root) / "aal" / "transit.png").is_file():
+            return Path(root) / "aal" / "transit.png"
+    return None
+
+
+def both_fields(image_path: Path, width_m: float):
+    mask = line_mask(read_path_image(image_path))
+    shape = analyse_path(mask, resolution_m=RESOLUTION_M)
+    along = along_path_field(
+        mask, resolution_m=RESOLUTION_M, direction="ccw", corridor_m=width_m, shape=shape
+    )
+    toward = toward_path_field(mask, resolution_m=RESOLUTION_M, band_m=width_m, shape=shape)
+    return mask, shape, along, toward
+
+
+def best_time(image_path: Path, width_m: float) -> tuple[float, list[float], tuple]:
+    times = []
+    for _ in range(REPEATS):
+        t0 = time.perf_counter()
+        result = both_fields(image_path, width_m)
+        times.append(time.perf_counter() - t0)
+    return min(times), times, result
+
+
+def brute_force_seconds(
+    shape, toward_mask: np.ndarray, width_m: float, rng: np.random.Generator
+) -> tuple[float, float, list[str]]:
+    """Extrapolated time of the original method, its evaluations per second, report lines."""
+    oriented = oriented_shape(shape, direction="ccw")
+    h, w = shape.frame.shape
+    corridor, blue, red = dye_contours(
+        oriented, corridor_px=width_m / RESOLUTION_M, window=(0, 0, h, w)
+    )
+    centre = np.zeros((h, w), bool)
+    rc = np.rint(shape.centre_px).astype(int)
+    centre[rc[:, 0], rc[:, 1]] = True
+    total_s = 0.0
+    evaluations = 0
+    spent_s = 0.0
+    lines = []
+    for name, white, colours in (
+        ("along", corridor, (blue, red)),
+        ("toward", toward_mask, (centre,)),
+    ):
+        q = np.argwhere(white)
+        pick = q[rng.choice(len(q), size=min(SAMPLE, len(q)), replace=False)]
+        t0 = time.perf_counter()
+        for colour in colours:
+            nearest_feature(colour, pick, method="brute")
+        spent = time.perf_counter() - t0
+        n_features = sum(int(c.sum()) for c in colours)
+        evaluations += len(pick) * n_features
+        spent_s += spent
+        extrapolated = spent / len(pick) * len(q)
+        total_s += extrapolated
+        lines.append(
+            f"    {name:6s}: {len(q)} white px x {n_features} dyed px = "
+            f"{len(q) * n_features:.3g} distance evaluations; a sample of {len(pick)} px took "
+            f"{spent:.3f} s -> extrapolated {extrapolated:.1f} s"
+        )
+    return total_s, evaluations / spent_s, lines
+
+
+def main() -> int:
+    path = find_transit()
+    if path is None:
+        print(
+            "bench_fields: skipped, transit.png not found (set AURANAV_AAL_DATA to shared/data/aal)"
+        )
+        return 0
+    cv2.setNumThreads(1)
+    rng = np.random.default_rng(20180901)
+    print(f"bench_fields: both fields of {path.name} (2000x2000 px, {RESOLUTION_M} m/px)")
+    print(
+        "  brute-force reference = the original method (nearest dyed pixel of every white "
+        "pixel, numpy in chunks), timed on a random sample of white pixels and extrapolated"
+    )
+    all_ok = True
+    for label, width_m in (("our default", DEFAULT_WIDTH_M), ("thesis", THESIS_WIDTH_M)):
+        fast_s, times, (mask, shape, along, toward) = best_time(path, width_m)
+        tracemalloc.start()
+        both_fields(path, width_m)
+        _, peak_bytes = tracemalloc.get_traced_memory()
+        tracemalloc.stop()
+        brute_s, rate, lines = brute_force_seconds(shape, toward.mask, width_m, rng)
+        ratio = brute_s / fast_s
+        ok = fast_s < 1.0 and ratio >= 100
+        all_ok &= ok
+        print(f"  corridor and band half-width {width_m} m ({label}):")
+        print(
+            f"    fast, end to end (read, mask, shape, along, toward; 1 OpenCV thread): "
+            f"{fast_s:.3f} s (best of {REPEATS}: {', '.join(f'{t:.3f}' for t in times)}); "
+            f"peak {peak_bytes / 1e6:.0f} MB traced"
+        )
+        for line in lines:
+            print(line)
+        print(f"    brute force: {rate:.3g} distance evaluations per second")
+        print(
+            f"    ratio: {brute_s:.1f} s / {fast_s:.3f} s = {ratio:.0f}x "
+            f"(targets: >= 100x, < 1 s): {'met' if ok else 'NOT met'}"
+        )
+    rss_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    print(f"  process max RSS {rss_mb:.0f} MB; targets {'met' if all_ok else 'NOT all met'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
