@@ -58,7 +58,7 @@ def field_to_rgb(
         np.float32
     )
     rgb = cv2.cvtColor(hsv, cv2.COLOR_HSV2RGB)
-    out = np.rint(np.clip(rgb, 0.0, 1.0) * 255.0).astype(np.uint8)
+    out: NDArray[np.uint8] = np.rint(np.clip(rgb, 0.0, 1.0) * 255.0).astype(np.uint8)
     out[~m] = background
     return out
 

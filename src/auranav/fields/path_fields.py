@@ -313,7 +313,10 @@ def _analysed(
 
 
 def _full_field(
-    frame: GridFrame, window: tuple[int, int, int, int], vectors: NDArray, mask: BoolGrid
+    frame: GridFrame,
+    window: tuple[int, int, int, int],
+    vectors: NDArray[np.float64],
+    mask: BoolGrid,
 ) -> VectorField:
     r0, c0, h, w = window
     full = np.zeros(frame.shape + (2,), dtype=np.float32)

@@ -47,7 +47,8 @@ def read_path_image(path: str | os.PathLike[str]) -> Image:
                 return np.clip(np.rint(wide / top * 255.0), 0, 255).astype(np.uint8)
             if mode not in ("L", "RGB", "RGBA"):
                 has_alpha = "A" in mode or "transparency" in img.info
-                img = img.convert("RGBA" if has_alpha else "RGB")
+                converted = img.convert("RGBA" if has_alpha else "RGB")
+                return np.asarray(converted, dtype=np.uint8).copy()
             return np.asarray(img, dtype=np.uint8).copy()
     except (UnidentifiedImageError, OSError, ValueError) as error:
         raise InputError(f"cannot read {file} as an image: {error}") from error

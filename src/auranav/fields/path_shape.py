@@ -79,7 +79,9 @@ def _lookup_tables() -> tuple[
 _COUNT, _RUNS, _DELETE_FIRST, _DELETE_SECOND = _lookup_tables()
 
 
-def _codes(img: NDArray[np.uint8], rows: NDArray[np.intp], cols: NDArray[np.intp]) -> NDArray:
+def _codes(
+    img: NDArray[np.uint8], rows: NDArray[np.intp], cols: NDArray[np.intp]
+) -> NDArray[np.uint8]:
     code = np.zeros(rows.shape, dtype=np.uint8)
     for k, (dr, dc) in enumerate(_OFFSETS):
         code |= img[rows + dr, cols + dc] << np.uint8(k)
