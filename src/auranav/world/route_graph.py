@@ -1,0 +1,484 @@
+"""The directed route graph of a world: the line network with tags and travel rules.
+
+Built from the map image and the tag table alone (no per-layout tables):
+
+- every junction must be a Y fork (one *stem*, two *arms* leaving along one tangent); a robot
+  passes a fork from the stem to an arm or from an arm to the stem, never arm to arm;
+- the *transit loop* is the shortest closed drive in the network (under that rule); it runs in
+  the world's ``direction`` (counter-clockwise or clockwise, by its signed area);
+- every other track is usable in a direction only if a robot can get there from the loop and
+  back to it driving that way; a robot turns round only at a station at a dead end, so side
+  loops come out one-way (in the loop's sense) and dead-end spurs two-way;
+- tracks no legal drive can use (the inner arcs of a side loop's forks) stay in the graph with
+  ``usable=False``.
+
+Graph nodes are strings: ``j<k>`` junctions, ``e<k>`` dead ends, ``t<id>`` tags on a line,
+``p<k>``/``v<k>`` helper points. A tag within 2.5 cm of a junction or dead end sits on that node
+(node attribute ``tags``). Edge attributes: ``points`` ((N, 2) metres, in travel direction),
+``length_m``, ``usable``, ``loop`` (on the transit loop), ``two_way``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from typing import Literal
+
+import networkx as nx
+import numpy as np
+
+from auranav.errors import InputError
+from auranav.types import Points
+from auranav.world.line_network import LineNetwork, extract_network
+from auranav.world.world import Tag, World
+
+Port = Literal["stem", "arm", "pass", "end"]
+State = tuple[str, str]
+"""A directed traversal (from node, to node) of one edge."""
+
+TAG_SNAP_M = 0.02
+"""A tag farther than this from every centre line is an error."""
+_TURN_COST = 1.0e4
+"""Metres charged for taking a diverging arm when looking for the transit loop."""
+NODE_SNAP_M = 0.025
+"""A tag this close to a junction or dead end sits on that node."""
+
+
+@dataclass(frozen=True, eq=False)
+class RouteGraph:
+    """A world's route graph.
+
+    Parameters
+    ----------
+    world : World
+        The world it was built from.
+    network : LineNetwork
+        The extracted line network.
+    graph : networkx.DiGraph
+        Nodes with ``position_m``, ``kind`` and ``tags``; edges as described in the module doc.
+    loop : tuple of str
+        The transit loop's nodes in travel order (the first is not repeated at the end).
+    tag_nodes : mapping of int to str
+        The node of every tag.
+    """
+
+    world: World
+    network: LineNetwork
+    graph: nx.DiGraph
+    loop: tuple[str, ...]
+    tag_nodes: Mapping[int, str]
+    _ports: Mapping[State, Port] = field(repr=False)
+    _usable: frozenset[State] = field(repr=False)
+
+    @property
+    def loop_length_m(self) -> float:
+        """Length of the transit loop in metres."""
+        n = len(self.loop)
+        return float(
+            sum(
+                self.graph.edges[self.loop[i], self.loop[(i + 1) % n]]["length_m"] for i in range(n)
+            )
+        )
+
+    @property
+    def loop_edges(self) -> tuple[State, ...]:
+        """The transit loop's edges in travel order."""
+        n = len(self.loop)
+        return tuple((self.loop[i], self.loop[(i + 1) % n]) for i in range(n))
+
+    @property
+    def forks(self) -> tuple[str, ...]:
+        """The junction nodes."""
+        return tuple(n for n, d in self.graph.nodes(data=True) if d["kind"] == "junction")
+
+    def node_position(self, node: str) -> tuple[float, float]:
+        """Return the world (x, y) in metres of a node."""
+        pos: tuple[float, float] = self.graph.nodes[node]["position_m"]
+        return pos
+
+    def tags_at(self, node: str) -> tuple[Tag, ...]:
+        """Return the tags on a node."""
+        return tuple(self.world.tag(t) for t in self.graph.nodes[node]["tags"])
+
+    def successors(self, state: State) -> list[State]:
+        """Return the usable traversals that may follow ``state`` (no turning round)."""
+        u, v = state
+        return [
+            (v, w)
+            for w in self.graph.successors(v)
+            if (v, w) in self._usable and _legal(self._ports, state, (v, w))
+        ]
+
+    def predecessors(self, state: State) -> list[State]:
+        """Return the usable traversals that may precede ``state``."""
+        u, v = state
+        return [
+            (w, u)
+            for w in self.graph.predecessors(u)
+            if (w, u) in self._usable and _legal(self._ports, (w, u), state)
+        ]
+
+    def usable(self, state: State) -> bool:
+        """Return whether a robot may drive the edge ``state`` in that direction."""
+        return state in self._usable
+
+
+def _legal(ports: Mapping[State, Port], arrive: State, leave: State) -> bool:
+    """Whether a robot arriving by ``arrive`` may go on by ``leave`` at their common node."""
+    u, v = arrive
+    _, w = leave
+    if w == u:
+        return False
+    p_in = ports[(v, u)]
+    p_out = ports[(v, w)]
+    if p_in == "pass" and p_out == "pass":
+        return True
+    return {p_in, p_out} == {"stem", "arm"}
+
+
+def _polyline_length(points: Points) -> float:
+    return float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum()) if len(points) > 1 else 0.0
+
+
+def _project(points: Points, p: np.ndarray) -> tuple[float, float, np.ndarray]:
+    """Return (distance, arclength, foot) of the nearest point of a polyline to p."""
+    a, b = points[:-1], points[1:]
+    ab = b - a
+    denom = np.einsum("ij,ij->i", ab, ab)
+    t = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.where(denom > 0, denom, 1.0), 0.0, 1.0)
+    foot = a + t[:, None] * ab
+    d = np.linalg.norm(foot - p, axis=1)
+    i = int(np.argmin(d))
+    seg = np.linalg.norm(ab, axis=1)
+    s = float(seg[:i].sum() + t[i] * seg[i])
+    return float(d[i]), s, foot[i]
+
+
+def _split(points: Points, s: float) -> tuple[Points, Points]:
+    arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
+    s = float(np.clip(s, 0.0, arc[-1]))
+    p = np.array([np.interp(s, arc, points[:, 0]), np.interp(s, arc, points[:, 1])])
+    first = np.vstack([points[arc < s], p])
+    second = np.vstack([p, points[arc > s]])
+    return first, second
+
+
+def _signed_area(points: Points) -> float:
+    x, y = points[:, 0], points[:, 1]
+    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
+
+
+def _fork_ports(directions: list[np.ndarray], where: tuple[float, float]) -> list[Port]:
+    """Classify the three branches of a junction as stem / arms; raise if it is no Y fork."""
+
+    def angle(a: np.ndarray, b: np.ndarray) -> float:
+        return math.degrees(math.acos(float(np.clip(np.dot(a, b), -1.0, 1.0))))
+
+    if len(directions) != 3:
+        raise InputError(
+            f"junction at ({where[0]:.3f}, {where[1]:.3f}) m has {len(directions)} branches: the "
+            "travel rules cannot orient it (forks must be Y forks: one stem, two arms)"
+        )
+    pairs = [(0, 1, 2), (0, 2, 1), (1, 2, 0)]
+    i, j, k = min(pairs, key=lambda p: angle(directions[p[0]], directions[p[1]]))
+    arms = angle(directions[i], directions[j])
+    stem_a, stem_b = angle(directions[k], directions[i]), angle(directions[k], directions[j])
+    if arms >= 90 or min(stem_a, stem_b) <= 120:
+        headings = sorted(round(math.degrees(math.atan2(d[1], d[0])) % 360) for d in directions)
+        raise InputError(
+            f"junction at ({where[0]:.3f}, {where[1]:.3f}) m is not a Y fork (branches heading "
+            f"{', '.join(map(str, headings))} deg): the travel rules cannot orient it "
+            "(forks must have one stem and two arms leaving along one tangent)"
+        )
+    ports: list[Port] = ["arm", "arm", "arm"]
+    ports[k] = "stem"
+    return ports
+
+
+def _diverging_arms(directions: list[np.ndarray], ports: list[Port]) -> list[bool]:
+    """Flag the arms a through route does not take: the more sharply turning one of a fork.
+
+    When both arms turn away from the stem's line by similar angles (within 10 deg), both are
+    diverging (a symmetric fork has no through route).
+    """
+    k = ports.index("stem")
+    back = -directions[k]
+    dev = [math.degrees(math.acos(float(np.clip(np.dot(d, back), -1.0, 1.0)))) for d in directions]
+    arms = [i for i in range(3) if i != k]
+    a, b = sorted(arms, key=lambda i: dev[i])
+    out = [False, False, False]
+    out[b] = True
+    out[a] = dev[b] - dev[a] < 10.0
+    return out
+
+
+def _direction(points: Points, reach_m: float) -> np.ndarray:
+    arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
+    s = min(reach_m, float(arc[-1]) / 2)
+    p = np.array([np.interp(s, arc, points[:, 0]), np.interp(s, arc, points[:, 1])])
+    d = p - points[0]
+    n = float(np.linalg.norm(d))
+    return d / n if n > 0 else np.array([1.0, 0.0])
+
+
+def build_route_graph(world: World, network: LineNetwork | None = None) -> RouteGraph:
+    """Build the route graph of a world.
+
+    Parameters
+    ----------
+    world : World
+        Map and tags.
+    network : LineNetwork, optional
+        The world's line network, if already extracted (else extracted from ``world.image``).
+
+    Returns
+    -------
+    RouteGraph
+
+    Raises
+    ------
+    InputError
+        A tag farther than 2 cm from every line, a junction that is no Y fork, no transit loop,
+        or a station that cannot be reached or left.
+    """
+    where = str(world.source) if world.source else world.name
+    net = network if network is not None else extract_network(world.line_mask, world.frame)
+    reach = 3 * net.line_width_m
+    names = {
+        n.id: ("j" if n.kind == "junction" else "e" if n.kind == "end" else "p") + str(n.id)
+        for n in net.nodes
+    }
+    # ---- ports (stem / arm / pass / end) at every edge end of the network
+    end_ports: dict[tuple[int, int], Port] = {}  # (edge id, 0 at a / 1 at b)
+    diverging_ends: set[tuple[int, int]] = set()
+    for node in net.nodes:
+        ends = [(e.id, 0) for e in net.edges if e.a == node.id] + [
+            (e.id, 1) for e in net.edges if e.b == node.id
+        ]
+        if node.kind == "end":
+            end_ports[ends[0]] = "end"
+            continue
+        if node.kind == "point" or len(ends) == 2:
+            for end in ends:
+                end_ports[end] = "pass"
+            continue
+        dirs = [
+            _direction(net.edges[e].points if side == 0 else net.edges[e].points[::-1], reach)
+            for e, side in ends
+        ]
+        try:
+            ports = _fork_ports(dirs, node.position_m)
+        except InputError as error:
+            raise InputError(f"{where}: {error}") from None
+        far = [
+            _direction(net.edges[e].points if side == 0 else net.edges[e].points[::-1], 2 * reach)
+            for e, side in ends
+        ]
+        for end, port, div in zip(ends, ports, _diverging_arms(far, ports), strict=True):
+            end_ports[end] = port
+            if div:
+                diverging_ends.add(end)
+    # ---- tags: on a node, or on an edge (split there)
+    node_tags: dict[int, list[int]] = {n.id: [] for n in net.nodes}
+    edge_tags: dict[int, list[tuple[float, Tag]]] = {e.id: [] for e in net.edges}
+    for tag in world.tags:
+        p = np.array(tag.position_m)
+        near_node = min(net.nodes, key=lambda n: math.dist(n.position_m, tag.position_m))
+        if (
+            near_node.kind != "point"
+            and math.dist(near_node.position_m, tag.position_m) <= NODE_SNAP_M
+        ):
+            node_tags[near_node.id].append(tag.id)
+            continue
+        best = min(((_project(e.points, p), e.id) for e in net.edges), key=lambda item: item[0][0])
+        (dist, s, _), edge_id = best
+        if dist > TAG_SNAP_M:
+            raise InputError(
+                f"{where}: tag {tag.label} at ({tag.x_m:g}, {tag.y_m:g}) m is {dist:.3f} m from the "
+                f"nearest line (at most {TAG_SNAP_M} m)"
+            )
+        edge_tags[edge_id].append((s, tag))
+    # ---- the undirected graph, edges split at tags; ports keyed by (node, neighbour)
+    und = nx.Graph()
+    ports: dict[State, Port] = {}
+    diverging: set[State] = set()  # (node, neighbour): a diverging arm at that node
+    for node in net.nodes:
+        und.add_node(
+            names[node.id],
+            position_m=node.position_m,
+            kind=node.kind,
+            tags=tuple(node_tags[node.id]),
+        )
+    helper = 0
+
+    def add_piece(u: str, v: str, pts: Points, pu: Port, pv: Port, du: bool, dv: bool) -> None:
+        nonlocal helper
+        if u == v or und.has_edge(u, v):  # keep the graph simple: insert a helper point
+            first, second = _split(pts, _polyline_length(pts) / 2)
+            mid = f"v{helper}"
+            helper += 1
+            und.add_node(
+                mid, position_m=(float(first[-1, 0]), float(first[-1, 1])), kind="point", tags=()
+            )
+            add_piece(u, mid, first, pu, "pass", du, False)
+            add_piece(mid, v, second, "pass", pv, False, dv)
+            return
+        und.add_edge(
+            u, v, points={(u, v): pts, (v, u): pts[::-1].copy()}, length_m=_polyline_length(pts)
+        )
+        ports[(u, v)] = pu
+        ports[(v, u)] = pv
+        if du:
+            diverging.add((u, v))
+        if dv:
+            diverging.add((v, u))
+
+    for e in net.edges:
+        u, pu, du = names[e.a], end_ports[(e.id, 0)], (e.id, 0) in diverging_ends
+        v_final, pv_final = names[e.b], end_ports[(e.id, 1)]
+        dv_final = (e.id, 1) in diverging_ends
+        rest = e.points
+        offset = 0.0
+        for s, tag in sorted(edge_tags[e.id], key=lambda item: item[0]):
+            first, rest = _split(rest, s - offset)
+            offset = s
+            t = f"t{tag.id}"
+            und.add_node(t, position_m=tag.position_m, kind="tag", tags=(tag.id,))
+            add_piece(u, t, first, pu, "pass", du, False)
+            u, pu, du = t, "pass", False
+        add_piece(u, v_final, rest, pu, pv_final, du, dv_final)
+    tag_nodes = {t: n for n, d in und.nodes(data=True) for t in d["tags"]}
+    # ---- states and legal transitions
+    states = [(u, v) for u, v in und.edges] + [(v, u) for u, v in und.edges]
+    length = {s: float(und.edges[s]["length_m"]) for s in states}
+    trans = nx.DiGraph()
+    trans.add_nodes_from(states)
+    for a in states:
+        for w in und.neighbors(a[1]):
+            b = (a[1], w)
+            if _legal(ports, a, b):
+                turn = (a[1], a[0]) in diverging or b in diverging
+                trans.add_edge(a, b, weight=length[b], loop_weight=length[b] + turn * _TURN_COST)
+    # ---- the transit loop: the closed legal drive with the fewest turns onto diverging arms,
+    # shortest among those
+    best: tuple[float, list[State]] | None = None
+    for s in states:
+        dist, paths = nx.single_source_dijkstra(trans, s, weight="loop_weight")
+        for p in trans.predecessors(s):
+            if p in dist:
+                total = dist[p] + trans.edges[p, s]["loop_weight"]
+                if best is None or total < best[0] - 1e-9:
+                    best = (total, paths[p])
+    if best is None:
+        raise InputError(
+            f"{where}: the line network has no closed loop a robot can drive round "
+            "(the transit loop)"
+        )
+    cycle = best[1]
+    outline = np.vstack([und.edges[s]["points"][s][:-1] for s in cycle])
+    ccw = _signed_area(outline) > 0
+    if ccw != (world.direction == "ccw"):
+        cycle = [(v, u) for u, v in reversed(cycle)]
+    loop_states = set(cycle)
+    banned = {(v, u) for u, v in cycle}
+    # ---- usable states. Off the loop a robot drives excursions: it leaves the loop at X, may
+    # turn round at a station at a dead end, and comes back onto the loop at Y moving on in
+    # the loop's direction; an excursion must take it forward (Y at most half a lap after X),
+    # so a side loop runs in the loop's sense and its inner arcs stay unused.
+    loop_nodes = [st[0] for st in cycle]
+    at = {}
+    run = 0.0
+    for st in cycle:
+        at[st[0]] = run
+        run += length[st]
+    lap = run
+    off = trans.subgraph([st for st in states if st not in loop_states and st not in banned]).copy()
+    for st in off.nodes:
+        v = st[1]
+        if und.nodes[v]["kind"] == "end" and any(
+            world.tag(t).station for t in und.nodes[v]["tags"]
+        ):
+            off.add_edge(st, (v, st[0]), weight=length[(v, st[0])])
+    exits = [b for a in cycle for b in trans.successors(a) if b in off]
+    entries = [a for b in cycle for a in trans.predecessors(b) if a in off]
+    reach_from = {x: nx.descendants(off, x) | {x} for x in exits}
+    reach_to = {y: nx.ancestors(off, y) | {y} for y in entries}
+    usable_set = set(loop_states)
+    for x in exits:
+        for y in entries:
+            if y in reach_from[x] and (at[y[1]] - at[x[0]]) % lap <= lap / 2:
+                usable_set |= reach_from[x] & reach_to[y]
+    usable = frozenset(usable_set)
+    del loop_nodes
+    # ---- the directed graph
+    graph = nx.DiGraph()
+    for n, d in und.nodes(data=True):
+        graph.add_node(n, **d)
+    for u, v in und.edges:
+        data = und.edges[u, v]
+        used = [s for s in ((u, v), (v, u)) if s in usable]
+        for s in used:
+            graph.add_edge(
+                *s,
+                points=data["points"][s],
+                length_m=data["length_m"],
+                usable=True,
+                loop=s in loop_states,
+                two_way=len(used) == 2,
+            )
+        if not used:
+            graph.add_edge(
+                u,
+                v,
+                points=data["points"][(u, v)],
+                length_m=data["length_m"],
+                usable=False,
+                loop=False,
+                two_way=False,
+            )
+    route_graph = RouteGraph(
+        world, net, graph, tuple(s[0] for s in cycle), tag_nodes, ports, usable
+    )
+    for tag in world.stations:
+        node = tag_nodes[tag.id]
+        if not any(graph.edges[s]["usable"] for s in graph.in_edges(node)):
+            raise InputError(
+                f"{where}: station {tag.label} cannot be reached (no legal drive "
+                f"leads to it when the loop runs {world.direction})"
+            )
+        if not any(graph.edges[s]["usable"] for s in graph.out_edges(node)):
+            raise InputError(
+                f"{where}: station {tag.label} cannot be left (no legal drive "
+                f"leads from it back to the loop when it runs {world.direction})"
+            )
+    return route_graph
+
+
+def concatenate(graph: nx.DiGraph, path: Iterable[str]) -> Points:
+    """Return the polyline (N, 2) metres of a node path, in travel direction.
+
+    Parameters
+    ----------
+    graph : networkx.DiGraph
+        A route graph's ``graph``; consecutive nodes must be joined by an edge.
+    path : iterable of str
+        The nodes.
+
+    Returns
+    -------
+    (N, 2) float64 array
+    """
+    nodes = list(path)
+    pieces = []
+    for u, v in zip(nodes[:-1], nodes[1:], strict=True):
+        if graph.has_edge(u, v):
+            pts = graph.edges[u, v]["points"]
+        elif graph.has_edge(v, u):
+            pts = graph.edges[v, u]["points"][::-1]
+        else:
+            raise InputError(f"no edge between nodes {u} and {v}")
+        pieces.append(pts if not pieces else pts[1:])
+    if not pieces:
+        raise InputError("a path needs at least two nodes")
+    return np.vstack(pieces)
