@@ -124,9 +124,14 @@ def find_contacts(
             px = obstacles.box_xy[j, 0] + c[0, j] * qx[i, j] - s[0, j] * qy[i, j]
             py = obstacles.box_xy[j, 1] + s[0, j] * qx[i, j] + c[0, j] * qy[i, j]
             contacts.append(Contact("box", int(i), int(j), float(px), float(py)))
-    low = xy.min(axis=0) - radius_m
-    high = xy.max(axis=0) + radius_m
-    if low[0] >= lower[0] and low[1] >= lower[1] and high[0] <= upper[0] and high[1] <= upper[1]:
+    low_x, low_y = xy.min(axis=0).tolist()
+    high_x, high_y = xy.max(axis=0).tolist()
+    if (
+        low_x - radius_m >= lower[0]
+        and low_y - radius_m >= lower[1]
+        and high_x + radius_m <= upper[0]
+        and high_y + radius_m <= upper[1]
+    ):
         return contacts
     out_low = xy - radius_m < np.asarray(lower)
     out_high = xy + radius_m > np.asarray(upper)

@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import NDArray
 
 from auranav.sim.config import DriveConfig
 
 FloatArray = NDArray[np.float64]
+_COS_SIN_PHASE = np.array([0.0, np.pi / 2])
 
 
 def wheel_targets(
@@ -31,11 +34,11 @@ def wheel_targets(
     """
     half = 0.5 * wheel_base_m * turn_rate_radps
     wheels = np.empty((speed_mps.shape[0], 2))
-    wheels[:, 0] = speed_mps - half
-    wheels[:, 1] = speed_mps + half
-    peak = np.abs(wheels).max(axis=1)
-    scale = np.where(peak > max_wheel_mps, max_wheel_mps / np.maximum(peak, 1e-300), 1.0)
-    wheels *= scale[:, None]
+    np.subtract(speed_mps, half, out=wheels[:, 0])
+    np.add(speed_mps, half, out=wheels[:, 1])
+    if np.abs(wheels).max(initial=0.0) > max_wheel_mps:
+        peak = np.abs(wheels).max(axis=1)
+        wheels *= (max_wheel_mps / np.maximum(peak, max_wheel_mps))[:, None]
     return wheels
 
 
@@ -63,16 +66,18 @@ def advance_wheels(
         each wheel rolls, divided by ``step_s``).
     """
     delta = target_mps - wheels_mps
+    max_change = drive.max_wheel_accel_mps2 * step_s
     if drive.wheel_lag_s > 0.0:
-        decay = np.exp(-step_s / drive.wheel_lag_s)
+        decay = math.exp(-step_s / drive.wheel_lag_s)
         end = target_mps - delta * decay
-        mean = target_mps - delta * (drive.wheel_lag_s / step_s) * (1.0 - decay)
+        mean = target_mps - delta * ((drive.wheel_lag_s / step_s) * (1.0 - decay))
+        change = 1.0 - decay  # |end - start| = |delta| * change
     else:
         end = target_mps.copy()
         mean = target_mps.copy()
-    max_change = drive.max_wheel_accel_mps2 * step_s
-    limited = np.abs(end - wheels_mps) > max_change
-    if limited.any():
+        change = 1.0
+    if np.abs(delta).max(initial=0.0) * change > max_change:
+        limited = np.abs(delta) * change > max_change
         ramp_end = wheels_mps + np.clip(delta, -max_change, max_change)
         end = np.where(limited, ramp_end, end)
         mean = np.where(limited, 0.5 * (wheels_mps + ramp_end), mean)
@@ -106,11 +111,14 @@ def integrate_arc(
     ratio = np.ones_like(half)
     np.divide(np.sin(half), half, out=ratio, where=half != 0.0)
     chord = (speed_mps * step_s) * ratio
-    mid = pose[..., 2] + half
+    # (cos, sin) of the chord direction in one call: cos(a - pi/2) = sin(a)
+    along = np.cos((pose[..., 2] + half)[..., None] - _COS_SIN_PHASE)
     out = np.empty_like(pose)
-    out[..., 0] = pose[..., 0] + chord * np.cos(mid)
-    out[..., 1] = pose[..., 1] + chord * np.sin(mid)
-    out[..., 2] = wrap_angle(pose[..., 2] + dtheta)
+    out[..., :2] = pose[..., :2] + chord[..., None] * along
+    heading = pose[..., 2] + dtheta
+    if np.abs(heading).max(initial=0.0) > np.pi:
+        heading = wrap_angle(heading)
+    out[..., 2] = heading
     return out
 
 

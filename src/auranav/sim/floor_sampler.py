@@ -67,6 +67,16 @@ class FloorSampler:
         self._row0 = frame.height - 0.5 + frame.origin_m[1] / frame.resolution_m
         self._inv_res = 1.0 / frame.resolution_m
 
+    def pixel_affine(self) -> tuple[float, float, float]:
+        """Return ``(scale, col0, row0)``: ``col = x * scale - col0``, ``row = row0 - y * scale``.
+
+        Returns
+        -------
+        tuple of float
+            Pixels per metre and the offsets of the :class:`GridFrame` conversion.
+        """
+        return self._inv_res, self._col0, self._row0
+
     def gray(self, x_m: NDArray[np.float64], y_m: NDArray[np.float64]) -> NDArray[np.float32]:
         """Return the spot-averaged gray value at world points (exact bilinear interpolation).
 
@@ -80,9 +90,29 @@ class FloorSampler:
         (M, K) float32 array
             Gray value 0..255 (fractional).
         """
-        col = (x_m * self._inv_res - self._col0).astype(np.float32).reshape(1, -1)
-        row = (self._row0 - y_m * self._inv_res).astype(np.float32).reshape(1, -1)
+        pixels = np.empty(x_m.shape + (2,), dtype=np.float32)
+        pixels[..., 0] = x_m * self._inv_res - self._col0
+        pixels[..., 1] = self._row0 - y_m * self._inv_res
+        return self.gray_at_pixels(pixels)
+
+    def gray_at_pixels(self, pixels: NDArray[np.float32]) -> NDArray[np.float32]:
+        """Return the spot-averaged gray value at fractional pixel positions.
+
+        Parameters
+        ----------
+        pixels : (..., 2) float32 array
+            (col, row) of each point; integers are pixel centres.
+
+        Returns
+        -------
+        (...) float32 array
+            Gray value 0..255 (fractional); off the image the nearest edge pixel.
+        """
         # float32 maps: OpenCV interpolates exactly (no fixed-point table); border: edge repeated.
         # One row of points keeps OpenCV from farming tiny work out to its thread pool.
-        gray = cv2.remap(self.blurred, col, row, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
-        return gray.reshape(x_m.shape)
+        flat = pixels.reshape(1, -1, 2)
+        gray = cv2.remap(
+            self.blurred, flat, None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE
+        )
+        out: NDArray[np.float32] = gray.reshape(pixels.shape[:-1])
+        return out

@@ -86,6 +86,9 @@ class AmiroSim:
         What :meth:`render` returns; None (default) renders nothing.
     tracking_log : TrackingLog or None
         If given, every tracking sample is appended to it (the caller closes it).
+    floor_sampler : FloorSampler or None
+        A sampler already built for this floor and spot size, to share one blurred floor among
+        several simulators; None builds one.
     """
 
     metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 15}
@@ -102,6 +105,7 @@ class AmiroSim:
         floor_response: FloorResponse | None = None,
         render_mode: str | None = None,
         tracking_log: TrackingLog | None = None,
+        floor_sampler: FloorSampler | None = None,
     ) -> None:
         check_floor(floor)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -127,9 +131,19 @@ class AmiroSim:
         frame = floor.frame
         self._lower = (frame.origin_m[0], frame.origin_m[1])
         self._upper = (frame.origin_m[0] + frame.size_m[0], frame.origin_m[1] + frame.size_m[1])
+        ring_reach = self.body.radius_m + RING_RANGE_M
+        self._lower_reach = np.asarray(self._lower) + ring_reach  # closer to the border: look
+        self._upper_reach = np.asarray(self._upper) - ring_reach
         self._start = np.array([[r.x_m, r.y_m, r.heading_rad] for r in robots], dtype=np.float64)
         self._check_inside(self._start, "start pose")
-        self._sampler = FloorSampler(floor.image, frame, self.body.floor_spot_diameter_m)
+        if floor_sampler is None:
+            floor_sampler = FloorSampler(floor.image, frame, self.body.floor_spot_diameter_m)
+        elif floor_sampler.blurred.shape != floor.image.shape:
+            raise InputError(
+                f"floor_sampler was built for a {floor_sampler.blurred.shape} floor, "
+                f"not this {floor.image.shape} one"
+            )
+        self._sampler = floor_sampler
         self._tag_ids, self._tag_xy = tag_arrays(tags)
         self._obstacles = ObstacleArrays.build(list(obstacles))
         rates = self.config.rates
@@ -143,6 +157,13 @@ class AmiroSim:
         self._ray_offsets = np.linspace(-1.0, 1.0, k) * RING_HALF_CONE_RAD * (k - 1) / max(k, 1)
         self._ray_attenuation = np.abs(np.cos(RING_ANGLE_FACTOR * self._ray_offsets))
         self._floor_xy = self.body.floor_sensor_xy()
+        self._floor_affine = self._floor_pixel_affine()
+        self._cos_sin_phase = np.array([0.0, np.pi / 2])  # cos(a - pi/2) = sin(a)
+        inv_base = 1.0 / self.body.wheel_base_m
+        self._wheels_to_twist = np.array([[0.5, -inv_base], [0.5, inv_base]])
+        self._no_tags: tuple[tuple[int, ...], ...] = tuple(() for _ in robots)
+        noise = self.config.noise
+        self._slip_sd = noise.wheel_slip_sd if noise.enabled else 0.0
         self._rng: np.random.Generator | None = None
         self._ready = False
 
@@ -156,6 +177,11 @@ class AmiroSim:
     def true_pose(self) -> FloatArray:
         """(N, 3) float64 copy of the true poses (x_m, y_m, heading_rad)."""
         return self._pose.copy()
+
+    @property
+    def floor_sampler(self) -> FloorSampler:
+        """The spot-averaged floor this simulator reads (shareable, see the constructor)."""
+        return self._sampler
 
     @property
     def steps(self) -> int:
@@ -236,6 +262,7 @@ class AmiroSim:
         self._floor_black = gain * b
         self._floor_span = gain * (w - b)
         self._floor_noise_rel = np.asarray(self.floor_response.noise_relative)
+        self._floor_features = np.ones((n, 5))
         for schedule in (self._ring_schedule, self._rfid_schedule, self._tracking_schedule):
             schedule.reset()
         self._ring = np.zeros((n, 8), dtype=np.uint16)
@@ -292,18 +319,16 @@ class AmiroSim:
         wheel = np.empty((2,) + mean.shape)
         wheel[1] = mean
         np.multiply(mean, self._wheel_scale, out=wheel[0])
-        noise = cfg.noise
-        if noise.enabled and noise.wheel_slip_sd > 0.0:
+        if self._slip_sd > 0.0:
             assert self._rng is not None
-            wheel[0] *= 1.0 + noise.wheel_slip_sd * self._rng.standard_normal(mean.shape)
-        speed = 0.5 * (wheel[..., 0] + wheel[..., 1])
-        turn = (wheel[..., 1] - wheel[..., 0]) * (1.0 / self.body.wheel_base_m)
-        self._poses = integrate_arc(self._poses, speed, turn, self._step_s)
+            wheel[0] *= 1.0 + self._slip_sd * self._rng.standard_normal(mean.shape)
+        twist = wheel @ self._wheels_to_twist  # (2, N, 2): (v, omega) of truth and odometry
+        self._poses = integrate_arc(self._poses, twist[..., 0], twist[..., 1], self._step_s)
         self._poses.flags.writeable = False
         self._pose = self._poses[0]
         self._odom = self._poses[1]
-        self._odom_twist = np.stack([speed[1], turn[1]], axis=1)
-        self._odom_twist.flags.writeable = False
+        twist.flags.writeable = False
+        self._odom_twist = twist[1]
         self._steps += 1
         events = self._check_collisions()
         obs, info = self._observe_and_inform(events)
@@ -354,6 +379,22 @@ class AmiroSim:
         """Release resources (nothing to release; present for the gymnasium protocol)."""
 
     # ------------------------------------------------------------------ internals
+    def _floor_pixel_affine(self) -> FloatArray:
+        """Return W (5, 8): (x, y, 1, cos, sin) @ W = (col, row) of floor sensors 0..3."""
+        scale, col0, row0 = self._sampler.pixel_affine()
+        w = np.zeros((5, 4, 2))
+        fx = self._floor_xy[:, 0]
+        fy = self._floor_xy[:, 1]
+        w[0, :, 0] = scale  # col = (x + c fx - s fy) * scale - col0
+        w[2, :, 0] = -col0
+        w[3, :, 0] = fx * scale
+        w[4, :, 0] = -fy * scale
+        w[1, :, 1] = -scale  # row = row0 - (y + s fx + c fy) * scale
+        w[2, :, 1] = row0
+        w[3, :, 1] = -fy * scale
+        w[4, :, 1] = -fx * scale
+        return w.reshape(5, 8)
+
     def _check_inside(self, poses: FloatArray, what: str) -> None:
         inside = self._floor.frame.contains(poses[:, :2])
         if not inside.all():
@@ -435,9 +476,7 @@ class AmiroSim:
     ) -> tuple[dict[str, Any], dict[str, Any]]:
         k = self._steps
         pose = self._pose
-        cos = np.cos(pose[:, 2])
-        sin = np.sin(pose[:, 2])
-        floor = self._read_floor(pose, cos, sin)
+        floor = self._read_floor(pose)
         updated = []
         if self._ring_schedule.due(k):
             self._ring = self._read_ring(pose)
@@ -474,14 +513,13 @@ class AmiroSim:
         }
         return obs, info
 
-    def _read_floor(self, pose: FloatArray, cos: FloatArray, sin: FloatArray) -> NDArray[np.uint16]:
-        fx = self._floor_xy[:, 0]
-        fy = self._floor_xy[:, 1]
-        c = cos[:, None]
-        s = sin[:, None]
-        x = pose[:, 0:1] + c * fx - s * fy
-        y = pose[:, 1:2] + s * fx + c * fy
-        gray = self._sampler.gray(x, y)
+    def _read_floor(self, pose: FloatArray) -> NDArray[np.uint16]:
+        # one affine map from (x, y, 1, cos, sin) of each robot to (col, row) of its 4 sensors
+        features = self._floor_features
+        features[:, :2] = pose[:, :2]
+        features[:, 3:] = np.cos(pose[:, 2:3] - self._cos_sin_phase)
+        pixels = (features @ self._floor_affine).astype(np.float32).reshape(-1, 4, 2)
+        gray = self._sampler.gray_at_pixels(pixels)
         value = self._floor_black + self._floor_span * floor_shape(gray)
         noise = self.config.noise
         if noise.enabled and noise.floor:
@@ -493,6 +531,55 @@ class AmiroSim:
         n = pose.shape[0]
         radius = self.body.radius_m
         xy = pose[:, :2]
+        reach = radius + RING_RANGE_M
+        obstacles = self._obstacles
+        # candidates first: which robot can see which body at all (bounding circles)
+        near_wall = ((xy < self._lower_reach) | (xy > self._upper_reach)).any(axis=1)
+        robot_pairs = cylinder_pairs = box_pairs = None
+        if n > 1:
+            diff = xy[:, None, :] - xy[None, :, :]
+            d2 = np.einsum("ijk,ijk->ij", diff, diff)
+            close = d2 < (reach + radius) ** 2
+            np.fill_diagonal(close, False)
+            if close.any():
+                robot_pairs = np.nonzero(close)
+        if obstacles.cylinder_xy.shape[0]:
+            diff = xy[:, None, :] - obstacles.cylinder_xy[None, :, :]
+            dc = np.sqrt(np.einsum("ijk,ijk->ij", diff, diff))
+            close = dc < reach + obstacles.cylinder_radius[None, :]
+            if close.any():
+                cylinder_pairs = np.nonzero(close)
+        if obstacles.box_xy.shape[0]:
+            diff = xy[:, None, :] - obstacles.box_xy[None, :, :]
+            db = np.sqrt(np.einsum("ijk,ijk->ij", diff, diff))
+            close = db < reach + obstacles.box_bounding_radius[None, :]
+            if close.any():
+                box_pairs = np.nonzero(close)
+        any_wall = bool(near_wall.any())
+        if not any_wall and robot_pairs is None and cylinder_pairs is None and box_pairs is None:
+            value = np.zeros((n, 8))  # nothing within range of any sensor
+        else:
+            value = self._ring_rays(
+                pose, near_wall if any_wall else None, robot_pairs, cylinder_pairs, box_pairs
+            )
+        noise = self.config.noise
+        if noise.enabled and noise.ring_sd_ticks > 0.0:
+            assert self._rng is not None
+            value += noise.ring_sd_ticks * self._rng.standard_normal(value.shape)
+        return _to_ticks(value)
+
+    def _ring_rays(
+        self,
+        pose: FloatArray,
+        near_wall: NDArray[np.bool_] | None,
+        robot_pairs: tuple[NDArray[np.intp], ...] | None,
+        cylinder_pairs: tuple[NDArray[np.intp], ...] | None,
+        box_pairs: tuple[NDArray[np.intp], ...] | None,
+    ) -> FloatArray:
+        """Cast every sensor's rays against the candidate bodies; (N, 8) noise-free values."""
+        n = pose.shape[0]
+        radius = self.body.radius_m
+        xy = pose[:, :2]
         yaw = pose[:, 2:3] + self._ring_yaw  # (N, 8)
         origin = np.empty((n, 8, 1, 2))
         origin[:, :, 0, 0] = pose[:, 0:1] + radius * np.cos(yaw)
@@ -501,78 +588,60 @@ class AmiroSim:
         direction = np.empty(ray.shape + (2,))
         direction[..., 0] = np.cos(ray)
         direction[..., 1] = np.sin(ray)
-        reach = radius + RING_RANGE_M
         dist = np.full(ray.shape, np.inf)
-        near_wall = (
-            (xy[:, 0] - reach < self._lower[0])
-            | (xy[:, 1] - reach < self._lower[1])
-            | (xy[:, 0] + reach > self._upper[0])
-            | (xy[:, 1] + reach > self._upper[1])
-        )
-        if near_wall.any():
+        if near_wall is not None:
             rows = np.flatnonzero(near_wall)
             dist[rows] = ray_rectangle_exit_distance(
                 origin[rows], direction[rows], self._lower, self._upper
             )
-        if n > 1:
-            diff = xy[:, None, :] - xy[None, :, :]
-            d2 = np.einsum("ijk,ijk->ij", diff, diff)
-            np.fill_diagonal(d2, np.inf)
-            pi, pj = np.nonzero(d2 < (reach + radius) ** 2)
-            if pi.size:
-                hit = ray_circle_distance(
-                    origin[pi], direction[pi], xy[pj][:, None, None, :], np.full(1, radius)
-                )
-                np.minimum.at(dist, pi, hit)
         obstacles = self._obstacles
-        if obstacles.cylinder_xy.shape[0]:
-            diff = xy[:, None, :] - obstacles.cylinder_xy[None, :, :]
-            dc = np.sqrt(np.einsum("ijk,ijk->ij", diff, diff))
-            pi, pj = np.nonzero(dc < reach + obstacles.cylinder_radius[None, :])
-            if pi.size:
-                hit = ray_circle_distance(
-                    origin[pi],
-                    direction[pi],
-                    obstacles.cylinder_xy[pj][:, None, None, :],
-                    obstacles.cylinder_radius[pj][:, None, None],
-                )
-                np.minimum.at(dist, pi, hit)
-        if obstacles.box_xy.shape[0]:
-            diff = xy[:, None, :] - obstacles.box_xy[None, :, :]
-            db = np.sqrt(np.einsum("ijk,ijk->ij", diff, diff))
-            pi, pj = np.nonzero(db < reach + obstacles.box_bounding_radius[None, :])
-            if pi.size:
-                hit = ray_box_distance(
-                    origin[pi],
-                    direction[pi],
-                    obstacles.box_xy[pj][:, None, None, :],
-                    obstacles.box_half[pj][:, None, None, :],
-                    obstacles.box_cos[pj][:, None, None],
-                    obstacles.box_sin[pj][:, None, None],
-                )
-                np.minimum.at(dist, pi, hit)
+        if robot_pairs is not None:
+            pi, pj = robot_pairs
+            hit = ray_circle_distance(
+                origin[pi], direction[pi], xy[pj][:, None, None, :], np.full(1, radius)
+            )
+            np.minimum.at(dist, pi, hit)
+        if cylinder_pairs is not None:
+            pi, pj = cylinder_pairs
+            hit = ray_circle_distance(
+                origin[pi],
+                direction[pi],
+                obstacles.cylinder_xy[pj][:, None, None, :],
+                obstacles.cylinder_radius[pj][:, None, None],
+            )
+            np.minimum.at(dist, pi, hit)
+        if box_pairs is not None:
+            pi, pj = box_pairs
+            hit = ray_box_distance(
+                origin[pi],
+                direction[pi],
+                obstacles.box_xy[pj][:, None, None, :],
+                obstacles.box_half[pj][:, None, None, :],
+                obstacles.box_cos[pj][:, None, None],
+                obstacles.box_sin[pj][:, None, None],
+            )
+            np.minimum.at(dist, pi, hit)
         # fitted response per ray (1 um floor avoids 1/0), strongest ray of each cone
         d = np.maximum(dist, 1e-6)
         base = RING_GAIN_TICKS_M2 / (d * d) - RING_OFFSET_TICKS
-        value = np.max(base * self._ray_attenuation, axis=2)
-        noise = self.config.noise
-        if noise.enabled and noise.ring_sd_ticks > 0.0:
-            assert self._rng is not None
-            value += noise.ring_sd_ticks * self._rng.standard_normal(value.shape)
-        return _to_ticks(value)
+        values: FloatArray = np.max(base * self._ray_attenuation, axis=2)
+        return values
 
     def _read_rfid(self, pose: FloatArray) -> tuple[tuple[int, ...], ...]:
         n = pose.shape[0]
         if self._tag_xy.shape[0] == 0:
-            return tuple(() for _ in range(n))
+            return self._no_tags
         diff = pose[:, None, :2] - self._tag_xy[None, :, :]
         d2 = np.einsum("ijk,ijk->ij", diff, diff)
         within = d2 <= self.body.rfid_range_m**2 * (1.0 + 1e-12)
+        if not within.any():
+            return self._no_tags
         out: list[tuple[int, ...]] = [()] * n
-        for i in np.flatnonzero(within.any(axis=1)):
-            cols = np.flatnonzero(within[i])
-            order = cols[np.argsort(d2[i, cols], kind="stable")]
-            out[i] = tuple(int(t) for t in self._tag_ids[order])
+        rows, cols = np.nonzero(within)
+        order = np.lexsort((d2[rows, cols], rows))  # by robot, then nearest first
+        ids = self._tag_ids[cols[order]].tolist()
+        for row, tag_id in zip(rows[order].tolist(), ids, strict=True):
+            out[row] = (*out[row], tag_id)
         return tuple(out)
 
     def _tracking_fix(self, pose: FloatArray) -> FloatArray:
