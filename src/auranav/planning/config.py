@@ -1,0 +1,110 @@
+"""Typed, validated settings of the planning layer (plan sequencer, mission planner, traffic)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+from auranav.errors import InputError
+
+
+def _check_positive(owner: object) -> None:
+    """Raise :class:`InputError` naming the first field that is not a finite number > 0."""
+    for item in fields(owner):  # type: ignore[arg-type]
+        value = getattr(owner, item.name)
+        if isinstance(value, bool):
+            continue
+        if isinstance(value, int | float) and not (math.isfinite(value) and value > 0):
+            raise InputError(
+                f"{type(owner).__name__}.{item.name} must be a positive number, got {value!r}"
+            )
+
+
+@dataclass(frozen=True)
+class PlanningConfig:
+    """Settings of one robot's plan sequencer and of the mission planner.
+
+    Parameters
+    ----------
+    tick_rate_hz : float
+        Rate of the plan sequencer's tick (progress monitoring, traffic requests), in Hz.
+    stall_window_s : float
+        A robot that moved less than ``stall_distance_m`` within this many seconds, while not
+        waiting in a queue or for traffic, is stalled.
+    stall_distance_m : float
+        Least distance a progressing robot covers within ``stall_window_s``, in metres.
+    escape_s : float
+        How long the escape behaviour (a noise vector on ``/R/interconnection``) runs.
+    escape_speed_mps : float
+        Length of the escape noise vector, in m/s.
+    escape_period_s : float
+        How often the escape behaviour draws and sends a new noise vector, in seconds.
+    escapes_per_leg : int
+        Escapes tried on one leg before the plan sequencer gives up on it (error state).
+    replan_budget : int
+        Re-plans the plan sequencer tries after an error before it fails the plan.
+    pose_max_age_s : float
+        Oldest pose fix the progress monitor accepts, in seconds.
+    time_limit_s : float
+        Default time limit of a transport order (from when it starts running), in seconds.
+    accept_timeout_s : float
+        Seconds within which a schema's action server must accept a goal.
+    traffic_timeout_s : float
+        Timeout of one call of the traffic service, in seconds.
+    """
+
+    tick_rate_hz: float = 10.0
+    stall_window_s: float = 6.0
+    stall_distance_m: float = 0.02
+    escape_s: float = 2.0
+    escape_speed_mps: float = 0.05
+    escape_period_s: float = 0.5
+    escapes_per_leg: int = 1
+    replan_budget: int = 1
+    pose_max_age_s: float = 1.0
+    time_limit_s: float = 300.0
+    accept_timeout_s: float = 1.0
+    traffic_timeout_s: float = 0.5
+
+    def __post_init__(self) -> None:
+        _check_positive(self)
+        for name in ("escapes_per_leg", "replan_budget"):
+            value = getattr(self, name)
+            if not isinstance(value, int) or isinstance(value, bool) or value < 0:
+                raise InputError(f"PlanningConfig.{name} must be an integer >= 0, got {value!r}")
+
+
+@dataclass(frozen=True)
+class TrafficConfig:
+    """Settings of the fleet's traffic manager.
+
+    Parameters
+    ----------
+    merge_window_m : float
+        A robot joining the loop yields to a transit robot up to this far behind the merge
+        point (measured along the loop, against the travel direction), in metres.
+    merge_ahead_m : float
+        ... and to one up to this far past the merge point (still beside the joining robot).
+    merge_approach_m : float
+        A joining robot asks to merge once it is this close to the gateway tag, in metres;
+        farther away it may drive on.
+    on_loop_m : float
+        A robot whose position is within this distance of the loop's centre line is on it.
+    fork_clearance_m : float
+        Least distance of a parking spot on the loop from every fork tag, in metres.
+    parking_spacing_m : float
+        Least distance between two parking spots along the loop, in metres.
+    spur_region_margin_m : float
+        Margin around a spur's centre line within which a robot counts as inside the spur.
+    """
+
+    merge_window_m: float = 0.6
+    merge_ahead_m: float = 0.15
+    merge_approach_m: float = 0.35
+    on_loop_m: float = 0.08
+    fork_clearance_m: float = 0.45
+    parking_spacing_m: float = 0.3
+    spur_region_margin_m: float = 0.08
+
+    def __post_init__(self) -> None:
+        _check_positive(self)
