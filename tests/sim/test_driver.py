@@ -101,3 +101,28 @@ def test_stamps_follow_the_bus_clock() -> None:
     assert fixes.value is not None
     assert fixes.value.stamp_s == pytest.approx(1.0, abs=0.07)
     assert fixes.value.frame == "map"
+
+
+def test_drives_a_leg_of_the_built_in_assembly_line() -> None:
+    from auranav.world.world import load_world
+
+    world = load_world("aal")
+    sim = AmiroSim(world, [RobotSpec("amiro1", 2.70, 1.9647 + 0.003, 0.03)], tags=world.tags)
+    bus = Bus(node="aal_test")
+    executor = Executor(bus)
+    driver = SimDriver(sim, bus, seed=5)
+    executor.add(driver, rate_hz=driver.rate_hz, name="sim")
+    executor.add(LineFollower(bus, "amiro1", 0.1), rate_hz=20.0, name="controller")
+    reads: list[int] = []
+
+    def on_rfid(message: RfidReading) -> None:
+        reads.extend(t for t in message.tag_ids if not reads or reads[-1] != t)
+
+    bus.subscribe(topics.rfid_tag_list("amiro1"), RfidReading, on_rfid)
+    worst = 0.0
+    for k in range(1, 91):
+        executor.run_until(0.1 * k)
+        worst = max(worst, abs(sim.true_pose[0, 1] - 1.9647))
+    assert reads == [102, 103]  # the transit loop inside the Testing side loop, in order
+    assert sim.true_pose[0, 0] == pytest.approx(3.6, abs=0.05)
+    assert worst < 0.012 and driver.events == []

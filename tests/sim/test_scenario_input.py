@@ -118,3 +118,16 @@ def test_bad_yaml_file(tmp_path: Path) -> None:
         read_sim_scenario(path, loader=_loader)
     with pytest.raises(InputError, match="cannot read scenario"):
         read_sim_scenario(tmp_path / "missing.yaml", loader=_loader)
+
+
+def test_default_loader_reads_the_built_in_world() -> None:
+    scenario = parse_sim_scenario(
+        {
+            "world": "aal",
+            "robots": [{"name": "amiro1", "station": "assembly-2", "heading_deg": -90}],
+        }
+    )
+    robot = scenario.robots[0]
+    assert (robot.x_m, robot.y_m) == pytest.approx((1.81, 3.6171), abs=1e-3)
+    obs, _ = scenario.build_sim().reset(seed=0)
+    assert obs["rfid"] == ((20,),)

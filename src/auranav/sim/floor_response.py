@@ -104,4 +104,5 @@ class FloorResponse:
         """
         b = np.asarray(self.black_ticks)
         w = np.asarray(self.white_ticks)
-        return b + (w - b) * floor_shape(gray)
+        out: NDArray[np.float64] = b + (w - b) * floor_shape(gray)
+        return out

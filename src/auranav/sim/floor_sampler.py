@@ -34,7 +34,8 @@ def disk_kernel(diameter_px: float, *, supersample: int = 8) -> NDArray[np.float
     cover = inside.reshape(size, supersample, size, supersample).mean(axis=(1, 3))
     if cover.sum() == 0.0:
         cover[half, half] = 1.0
-    return (cover / cover.sum()).astype(np.float32)
+    kernel: NDArray[np.float32] = (cover / cover.sum()).astype(np.float32)
+    return kernel
 
 
 class FloorSampler:
@@ -58,9 +59,10 @@ class FloorSampler:
         if image.shape[0] < 2 or image.shape[1] < 2:
             raise InputError(f"floor image must be at least 2x2 pixels, got shape {image.shape}")
         kernel = disk_kernel(spot_diameter_m / frame.resolution_m)
-        self.blurred: NDArray[np.float32] = cv2.filter2D(
+        blurred = cv2.filter2D(
             image.astype(np.float32), -1, kernel, borderType=cv2.BORDER_REPLICATE
         )
+        self.blurred: NDArray[np.float32] = np.asarray(blurred, dtype=np.float32)
         self._flat = self.blurred.ravel()
         self._height, self._width = image.shape
         self._col0 = frame.origin_m[0] / frame.resolution_m + 0.5
@@ -114,5 +116,5 @@ class FloorSampler:
         gray = cv2.remap(
             self.blurred, flat, None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE
         )
-        out: NDArray[np.float32] = gray.reshape(pixels.shape[:-1])
+        out: NDArray[np.float32] = np.asarray(gray, dtype=np.float32).reshape(pixels.shape[:-1])
         return out

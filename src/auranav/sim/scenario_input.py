@@ -144,12 +144,8 @@ class SimScenario:
 
 
 def _default_loader(name: str) -> ScenarioWorld:
-    try:
-        from auranav.world import load_world  # type: ignore[attr-defined]
-    except ImportError as error:  # the world layer has not landed in this checkout
-        raise InputError(
-            f"cannot load world {name!r}: auranav.world.load_world is missing"
-        ) from error
+    from auranav.world.world import load_world
+
     world: ScenarioWorld = load_world(name)
     return world
 

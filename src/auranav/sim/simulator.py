@@ -176,7 +176,8 @@ class AmiroSim:
     @property
     def true_pose(self) -> FloatArray:
         """(N, 3) float64 copy of the true poses (x_m, y_m, heading_rad)."""
-        return self._pose.copy()
+        pose: FloatArray = self._pose.copy()
+        return pose
 
     @property
     def floor_sampler(self) -> FloorSampler:
@@ -373,7 +374,7 @@ class AmiroSim:
             cv2.circle(picture, centre, radius_px, (40, 80, 220), -1)
             tip = px(x + self.body.radius_m * np.cos(th), y + self.body.radius_m * np.sin(th))
             cv2.line(picture, centre, tip, (220, 30, 30), max(1, radius_px // 5))
-        return picture
+        return np.asarray(picture, dtype=np.uint8)
 
     def close(self) -> None:
         """Release resources (nothing to release; present for the gymnasium protocol)."""
@@ -534,7 +535,9 @@ class AmiroSim:
         reach = radius + RING_RANGE_M
         obstacles = self._obstacles
         # candidates first: which robot can see which body at all (bounding circles)
-        near_wall = ((xy < self._lower_reach) | (xy > self._upper_reach)).any(axis=1)
+        near_wall: NDArray[np.bool_] = np.any(
+            (xy < self._lower_reach) | (xy > self._upper_reach), axis=1
+        )
         robot_pairs = cylinder_pairs = box_pairs = None
         if n > 1:
             diff = xy[:, None, :] - xy[None, :, :]
