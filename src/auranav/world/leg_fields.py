@@ -1,0 +1,313 @@
+"""The two fields of a leg, and their cache in memory and on disk.
+
+A leg's polyline is rasterised (the world's line width) onto a window of the map around its
+band, and the along-path and toward-path fields of :mod:`auranav.fields.path_fields` are
+computed on that window and cropped to their band. The cache keeps them in memory and on disk
+as ``<key digest>.npz`` (plain arrays, never pickles; the file holds the key's string, checked
+on load; writes are atomic; an unreadable or mismatched file is recomputed with a warning).
+The cache folder is ``$AURANAV_CACHE/legs``, else ``~/.cache/auranav/legs``.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+import warnings
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from auranav.errors import InputError
+from auranav.fields.grid_frame import GridFrame
+from auranav.fields.path_fields import along_path_field, toward_path_field
+from auranav.fields.path_shape import analyse_path
+from auranav.fields.vector_field import VectorField
+from auranav.types import BoolGrid, Points
+from auranav.world.leg_key import LegKey
+from auranav.world.route_graph import RouteGraph
+from auranav.world.routes import Leg, leg_polyline
+
+
+@dataclass(frozen=True, eq=False)
+class LegFields:
+    """The fields of one leg, each cropped to its band.
+
+    Parameters
+    ----------
+    key : LegKey
+        The leg.
+    along : VectorField
+        Along-path field (moves the robot along the leg, from its start to its end).
+    toward : VectorField
+        Toward-path field (pulls the robot onto the centre line inside the band).
+    """
+
+    key: LegKey
+    along: VectorField
+    toward: VectorField
+
+    @property
+    def nbytes(self) -> int:
+        """Memory held by both fields' arrays, in bytes."""
+        return self.along.nbytes + self.toward.nbytes
+
+
+def default_cache_dir() -> Path:
+    """Return ``$AURANAV_CACHE/legs`` or ``~/.cache/auranav/legs``."""
+    root = os.environ.get("AURANAV_CACHE")
+    base = Path(root) if root else Path.home() / ".cache" / "auranav"
+    return base / "legs"
+
+
+def leg_window(frame: GridFrame, polyline: Points, pad_m: float) -> GridFrame:
+    """Return the sub-frame of the map holding a polyline and ``pad_m`` around it.
+
+    Parameters
+    ----------
+    frame : GridFrame
+        The world's map frame.
+    polyline : (N, 2) float64 array
+        World points, metres.
+    pad_m : float
+        Margin around the points' bounding box, metres.
+
+    Returns
+    -------
+    GridFrame
+        Clipped to the map.
+    """
+    rc = frame.to_grid(polyline)
+    pad = pad_m / frame.resolution_m
+    r0 = max(int(math.floor(rc[:, 0].min() - pad)), 0)
+    c0 = max(int(math.floor(rc[:, 1].min() - pad)), 0)
+    r1 = min(int(math.ceil(rc[:, 0].max() + pad)) + 1, frame.height)
+    c1 = min(int(math.ceil(rc[:, 1].max() + pad)) + 1, frame.width)
+    return frame.sub_frame(r0, c0, r1 - r0, c1 - c0)
+
+
+def rasterise_polyline(window: GridFrame, polyline: Points, width_m: float) -> BoolGrid:
+    """Draw a polyline as a stroke of ``width_m`` on a grid (sub-pixel end points).
+
+    Parameters
+    ----------
+    window : GridFrame
+        The grid.
+    polyline : (N, 2) float64 array
+        World points, metres.
+    width_m : float
+        Stroke width, metres.
+
+    Returns
+    -------
+    (H, W) bool array
+        True on the stroke.
+    """
+    rc = window.to_grid(polyline)
+    shift = 4
+    pts = np.rint(rc[:, ::-1] * (1 << shift)).astype(np.int32).reshape(-1, 1, 2)  # (x=col, y=row)
+    canvas = np.zeros(window.shape, dtype=np.uint8)
+    thickness = max(1, int(round(width_m / window.resolution_m)))
+    cv2.polylines(
+        canvas,
+        [pts],
+        isClosed=False,
+        color=1,
+        thickness=thickness,
+        lineType=cv2.LINE_8,
+        shift=shift,
+    )
+    return canvas.astype(np.bool_)
+
+
+def compute_leg_fields(graph: RouteGraph, key: LegKey) -> LegFields:
+    """Compute a leg's two fields from its key.
+
+    Parameters
+    ----------
+    graph : RouteGraph
+        The route graph of the key's world.
+    key : LegKey
+        The leg.
+
+    Returns
+    -------
+    LegFields
+        Both fields cropped to their band plus ``key.fields.margin_px``.
+    """
+    polyline = leg_polyline(graph, key)
+    frame = graph.world.frame
+    width_m = graph.network.line_width_m
+    window = leg_window(frame, polyline, key.band_m + width_m + 4 * frame.resolution_m)
+    mask = rasterise_polyline(window, polyline, width_m)
+    shape = analyse_path(mask, resolution_m=window.resolution_m, origin_m=window.origin_m)
+    start = (float(polyline[0, 0]), float(polyline[0, 1]))
+    along = along_path_field(
+        mask,
+        resolution_m=window.resolution_m,
+        origin_m=window.origin_m,
+        start_m=start,
+        corridor_m=key.band_m,
+        length=key.fields.along_length,
+        shape=shape,
+    )
+    toward = toward_path_field(
+        mask,
+        resolution_m=window.resolution_m,
+        origin_m=window.origin_m,
+        band_m=key.band_m,
+        profile=key.fields.toward_profile,
+        length=key.fields.toward_length,
+        shape=shape,
+    )
+    margin = key.fields.margin_px
+    return LegFields(key, along.cropped(margin), toward.cropped(margin))
+
+
+def _frame_array(frame: GridFrame) -> np.ndarray:
+    return np.array([frame.height, frame.width, frame.resolution_m, *frame.origin_m])
+
+
+def _frame_of(values: np.ndarray) -> GridFrame:
+    h, w, res, ox, oy = (float(v) for v in values)
+    return GridFrame(int(h), int(w), res, (ox, oy))
+
+
+def save_leg_fields(fields: LegFields, path: Path) -> None:
+    """Write a leg's fields to an ``.npz`` file atomically (no pickles).
+
+    Parameters
+    ----------
+    fields : LegFields
+        What to write.
+    path : Path
+        The file; its folder is created.
+    """
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".npz.tmp")
+    try:
+        with os.fdopen(fd, "wb") as out:
+            np.savez_compressed(
+                out,
+                key=np.array(str(fields.key)),
+                along_vectors=fields.along.vectors,
+                along_mask=fields.along.mask,
+                along_frame=_frame_array(fields.along.frame),
+                toward_vectors=fields.toward.vectors,
+                toward_mask=fields.toward.mask,
+                toward_frame=_frame_array(fields.toward.frame),
+            )
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def load_leg_fields(path: Path, key: LegKey) -> LegFields:
+    """Read a leg's fields written by :func:`save_leg_fields`.
+
+    Parameters
+    ----------
+    path : Path
+        The ``.npz`` file.
+    key : LegKey
+        The key the file must hold.
+
+    Returns
+    -------
+    LegFields
+
+    Raises
+    ------
+    InputError
+        Unreadable, incomplete, or written for another key.
+    """
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            stored = str(data["key"])
+            if stored != str(key):
+                raise InputError(f"{path} holds the fields of another leg ({stored[:60]}...)")
+            along = VectorField(
+                data["along_vectors"], data["along_mask"], _frame_of(data["along_frame"])
+            )
+            toward = VectorField(
+                data["toward_vectors"], data["toward_mask"], _frame_of(data["toward_frame"])
+            )
+    except InputError:
+        raise
+    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as error:
+        raise InputError(f"{path} is not a readable leg-field file ({error})") from None
+    return LegFields(key, along, toward)
+
+
+class LegFieldCache:
+    """Leg fields by key: memory first, then the disk cache, else computed (and stored).
+
+    Parameters
+    ----------
+    graph : RouteGraph
+        The route graph the keys refer to.
+    directory : Path or None
+        Disk cache folder; None keeps the fields in memory only. Default
+        :func:`default_cache_dir`.
+    """
+
+    def __init__(self, graph: RouteGraph, directory: Path | None | str = "default") -> None:
+        self.graph = graph
+        if directory == "default":
+            self.directory: Path | None = default_cache_dir()
+        else:
+            self.directory = Path(directory) if directory is not None else None
+        self._memory: dict[str, LegFields] = {}
+
+    def __len__(self) -> int:
+        return len(self._memory)
+
+    @property
+    def nbytes(self) -> int:
+        """Memory held by every resident leg's fields, in bytes."""
+        return sum(f.nbytes for f in self._memory.values())
+
+    def path_of(self, key: LegKey) -> Path | None:
+        """Return the disk file of a key (None without a disk cache)."""
+        return self.directory / f"{key.digest}.npz" if self.directory is not None else None
+
+    def get(self, leg: Leg | LegKey | str) -> LegFields:
+        """Return the fields of a leg, its key, or the key's string form.
+
+        Parameters
+        ----------
+        leg : Leg, LegKey or str
+            The leg to serve.
+
+        Returns
+        -------
+        LegFields
+        """
+        key = (
+            leg.key if isinstance(leg, Leg) else LegKey.parse(leg) if isinstance(leg, str) else leg
+        )
+        if key.world_hash != self.graph.world.content_hash:
+            raise InputError(
+                f"leg key is for world {key.world_hash[:12]}, the cache serves "
+                f"{self.graph.world.name} ({self.graph.world.content_hash[:12]})"
+            )
+        text = str(key)
+        found = self._memory.get(text)
+        if found is not None:
+            return found
+        path = self.path_of(key)
+        if path is not None and path.is_file():
+            try:
+                found = load_leg_fields(path, key)
+            except InputError as error:
+                warnings.warn(f"recomputing leg fields: {error}", RuntimeWarning, stacklevel=2)
+        if found is None:
+            found = compute_leg_fields(self.graph, key)
+            if path is not None:
+                save_leg_fields(found, path)
+        self._memory[text] = found
+        return found
