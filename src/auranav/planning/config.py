@@ -8,13 +8,24 @@ from dataclasses import dataclass, fields
 from auranav.errors import InputError
 
 
-def _check_positive(owner: object) -> None:
-    """Raise :class:`InputError` naming the first field that is not a finite number > 0."""
+def _check_positive(owner: object, *, counts: tuple[str, ...] = ()) -> None:
+    """Raise :class:`InputError` naming the first field that is not a finite number > 0.
+
+    Fields named in ``counts`` are integers >= 0 instead.
+    """
     for item in fields(owner):  # type: ignore[arg-type]
         value = getattr(owner, item.name)
-        if isinstance(value, bool):
+        if item.name in counts:
+            if not isinstance(value, int) or isinstance(value, bool) or value < 0:
+                raise InputError(
+                    f"{type(owner).__name__}.{item.name} must be an integer >= 0, got {value!r}"
+                )
             continue
-        if isinstance(value, int | float) and not (math.isfinite(value) and value > 0):
+        if (
+            not isinstance(value, int | float)
+            or isinstance(value, bool)
+            or not (math.isfinite(value) and value > 0)
+        ):
             raise InputError(
                 f"{type(owner).__name__}.{item.name} must be a positive number, got {value!r}"
             )
@@ -67,11 +78,7 @@ class PlanningConfig:
     traffic_timeout_s: float = 0.5
 
     def __post_init__(self) -> None:
-        _check_positive(self)
-        for name in ("escapes_per_leg", "replan_budget"):
-            value = getattr(self, name)
-            if not isinstance(value, int) or isinstance(value, bool) or value < 0:
-                raise InputError(f"PlanningConfig.{name} must be an integer >= 0, got {value!r}")
+        _check_positive(self, counts=("escapes_per_leg", "replan_budget"))
 
 
 @dataclass(frozen=True)
