@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import tempfile
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -55,7 +56,7 @@ def draw_route_graph(graph: RouteGraph, out: str | os.PathLike[str], *, dpi: int
     for u, v, data in graph.graph.edges(data=True):
         pts = data["points"]
         if not data["usable"]:
-            style = {"color": "0.5", "linestyle": "--", "linewidth": 1.2}
+            style: dict[str, Any] = {"color": "0.5", "linestyle": "--", "linewidth": 1.2}
         elif data["loop"]:
             style = {"color": "tab:blue", "linewidth": 2.0}
         elif data["two_way"]:
@@ -77,7 +78,7 @@ def draw_route_graph(graph: RouteGraph, out: str | os.PathLike[str], *, dpi: int
                 xytext=(pts[i, 0], pts[i, 1]),
                 arrowprops={"arrowstyle": "-|>", "color": style["color"], "lw": 1.5},
             )
-    for node, data in graph.graph.nodes(data=True):
+    for _, data in graph.graph.nodes(data=True):
         x, y = data["position_m"]
         if data["kind"] == "junction":
             ax.plot(x, y, "o", color="black", markersize=4)

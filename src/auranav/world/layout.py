@@ -89,7 +89,7 @@ class RoundedRectangle:
     def sample(self, step_m: float) -> Points:
         """Return (N, 2) points around the outline, counter-clockwise, closed (first == last)."""
         (x0, y0), (x1, y1), r = self.min_m, self.max_m, self.corner_radius_m
-        pieces = [
+        pieces: list[Line | Arc] = [
             Line((x0 + r, y0), (x1 - r, y0)),
             Arc((x1 - r, y0 + r), (r, r), 270.0, 360.0),
             Line((x1, y0 + r), (x1, y1 - r)),
@@ -128,7 +128,8 @@ class Crossbar:
             [math.cos(math.radians(self.angle_deg)), math.sin(math.radians(self.angle_deg))]
         )
         c = np.asarray(self.centre_m, dtype=np.float64)
-        return Line(tuple(c - half * u), tuple(c + half * u)).sample(step_m)  # type: ignore[arg-type]
+        a, b = c - half * u, c + half * u
+        return Line((float(a[0]), float(a[1])), (float(b[0]), float(b[1]))).sample(step_m)
 
 
 Element = Line | Arc | RoundedRectangle | Crossbar

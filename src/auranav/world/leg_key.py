@@ -125,7 +125,8 @@ class LegKey:
         """
         pattern = (
             rf"{re.escape(_VERSION)} world=(?P<world>[0-9a-f]+) path=(?P<path>[a-z0-9>]+) "
-            r"at=(?P<s0>[0-9.]+):(?P<s1>[0-9.]+) band=(?P<band>[0-9.]+) along=(?P<along>[0-9.e+-]+) "
+            r"at=(?P<s0>[0-9.]+):(?P<s1>[0-9.]+) band=(?P<band>[0-9.]+) "
+            r"along=(?P<along>[0-9.e+-]+) "
             r"toward=(?P<toward>[0-9.e+-]+) profile=(?P<profile>linear|constant) "
             r"margin=(?P<margin>[0-9]+)"
         )

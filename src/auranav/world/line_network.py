@@ -209,7 +209,8 @@ def _keep_network_pieces(mask: BoolGrid) -> BoolGrid:
     for i in range(1, count):
         x, y, bw, bh = stats[i, :4]
         keep[i] = x > 0 and y > 0 and x + bw < w and y + bh < h
-    return keep[labels]
+    out: BoolGrid = keep[labels]
+    return out
 
 
 def _trace(skel: BoolGrid) -> _Graph:
@@ -568,7 +569,8 @@ def _blend(
     h10 = t**3 - 2 * t**2 + t
     h01 = -2 * t**3 + 3 * t**2
     h11 = t**3 - t**2
-    return h00 * p0 + h10 * chord * d0 + h01 * p1 + h11 * chord * d1  # type: ignore[no-any-return]
+    out: NDArray[np.float64] = h00 * p0 + h10 * chord * d0 + h01 * p1 + h11 * chord * d1
+    return out
 
 
 def _smooth(pts: NDArray[np.float64], sigma_px: float, closed: bool) -> NDArray[np.float64]:
@@ -659,7 +661,7 @@ def extract_network(
         kind: NodeKind = "end" if deg == 1 else "junction" if deg >= 3 else "point"
         xy = frame.to_world(graph.pos[n][0], graph.pos[n][1])
         nodes.append(NetworkNode(index[n], (float(xy[0]), float(xy[1])), kind))
-    edges = []
+    edges: list[NetworkEdge] = []
     for edge in sorted(graph.edges.values(), key=lambda e: (index[e.a], index[e.b], len(e.pts))):
         pts = _smooth(edge.pts, max(width_px / 2, 1.0), closed=edge.a == edge.b)
         world = frame.to_world(pts[:, 0], pts[:, 1])

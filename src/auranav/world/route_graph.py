@@ -268,14 +268,14 @@ def build_route_graph(world: World, network: LineNetwork | None = None) -> Route
             for e, side in ends
         ]
         try:
-            ports = _fork_ports(dirs, node.position_m)
+            fork_ports = _fork_ports(dirs, node.position_m)
         except InputError as error:
             raise InputError(f"{where}: {error}") from None
         far = [
             _direction(net.edges[e].points if side == 0 else net.edges[e].points[::-1], 2 * reach)
             for e, side in ends
         ]
-        for end, port, div in zip(ends, ports, _diverging_arms(far, ports), strict=True):
+        for end, port, div in zip(ends, fork_ports, _diverging_arms(far, fork_ports), strict=True):
             end_ports[end] = port
             if div:
                 diverging_ends.add(end)
@@ -291,14 +291,16 @@ def build_route_graph(world: World, network: LineNetwork | None = None) -> Route
         ):
             node_tags[near_node.id].append(tag.id)
             continue
-        best = min(((_project(e.points, p), e.id) for e in net.edges), key=lambda item: item[0][0])
-        (dist, s, _), edge_id = best
+        nearest = min(
+            ((_project(e.points, p), e.id) for e in net.edges), key=lambda item: item[0][0]
+        )
+        (dist, s_tag, _), edge_id = nearest
         if dist > TAG_SNAP_M:
             raise InputError(
-                f"{where}: tag {tag.label} at ({tag.x_m:g}, {tag.y_m:g}) m is {dist:.3f} m from the "
-                f"nearest line (at most {TAG_SNAP_M} m)"
+                f"{where}: tag {tag.label} at ({tag.x_m:g}, {tag.y_m:g}) m is {dist:.3f} m "
+                f"from the nearest line (at most {TAG_SNAP_M} m)"
             )
-        edge_tags[edge_id].append((s, tag))
+        edge_tags[edge_id].append((s_tag, tag))
     # ---- the undirected graph, edges split at tags; ports keyed by (node, neighbour)
     und = nx.Graph()
     ports: dict[State, Port] = {}
@@ -340,9 +342,9 @@ def build_route_graph(world: World, network: LineNetwork | None = None) -> Route
         dv_final = (e.id, 1) in diverging_ends
         rest = e.points
         offset = 0.0
-        for s, tag in sorted(edge_tags[e.id], key=lambda item: item[0]):
-            first, rest = _split(rest, s - offset)
-            offset = s
+        for s_tag, tag in sorted(edge_tags[e.id], key=lambda item: item[0]):
+            first, rest = _split(rest, s_tag - offset)
+            offset = s_tag
             t = f"t{tag.id}"
             und.add_node(t, position_m=tag.position_m, kind="tag", tags=(tag.id,))
             add_piece(u, t, first, pu, "pass", du, False)
@@ -470,7 +472,7 @@ def concatenate(graph: nx.DiGraph, path: Iterable[str]) -> Points:
     (N, 2) float64 array
     """
     nodes = list(path)
-    pieces = []
+    pieces: list[Points] = []
     for u, v in zip(nodes[:-1], nodes[1:], strict=True):
         if graph.has_edge(u, v):
             pts = graph.edges[u, v]["points"]

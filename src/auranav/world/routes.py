@@ -215,7 +215,9 @@ def leg_polyline(graph: RouteGraph, key: LegKey) -> Points:
 
 
 def _length(graph: RouteGraph, path: Sequence[str]) -> float:
-    return float(sum(graph.graph.edges[u, v]["length_m"] for u, v in zip(path[:-1], path[1:])))
+    return float(
+        sum(graph.graph.edges[u, v]["length_m"] for u, v in zip(path[:-1], path[1:], strict=True))
+    )
 
 
 def _pick(graph: RouteGraph, options: list[State]) -> State | None:
@@ -400,7 +402,9 @@ def route(
     goal_node = graph.tag_nodes[goal_tag.id]
     start_tag: Tag | None = None
     start_pose: tuple[float, ...] | None = None
-    if isinstance(start, Tag | str | int) and not isinstance(start, bool):
+    if isinstance(start, bool):
+        raise InputError(f"a route starts at a station or a pose, got {start!r}")
+    if isinstance(start, Tag | str | int):
         start_tag = start if isinstance(start, Tag) else resolve_station(world, start)
         node = graph.tag_nodes[start_tag.id]
         sources = [
