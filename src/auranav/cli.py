@@ -18,6 +18,7 @@ from auranav.errors import AuranavError, UsageError
 COMMAND_MODULES: tuple[str, ...] = (
     "auranav.commands.demo",
     "auranav.commands.fields",
+    "auranav.commands.run",
     "auranav.commands.world",
 )
 """The subcommand modules, in the order ``auranav --help`` lists them."""

@@ -1,0 +1,152 @@
+"""``auranav run``: run a scenario (the fleet on the Assembly Line) and report how it went."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import shutil
+import sys
+import tempfile
+from pathlib import Path
+
+from auranav.errors import InputError, UsageError
+from auranav.schemas.config import SchemaConfig
+
+VIDEO_PERIOD_S = 0.5
+"""Simulated seconds between video frames."""
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """Add the ``run`` subcommand.
+
+    Parameters
+    ----------
+    subparsers : argparse subparsers action
+        The top-level parser's subcommands.
+    """
+    p = subparsers.add_parser(
+        "run",
+        help="run a scenario: robots doing transport orders on the Assembly Line",
+        description="Run a scenario (a built-in name or a YAML file) with the whole stack on the "
+        "simulator and print a summary: every order's outcome and cross-track error, "
+        "collisions, minimum separation, queue waits, overtakes, real-time factor.",
+    )
+    p.add_argument(
+        "scenario",
+        nargs="?",
+        default="default",
+        help="built-in scenario (default, thesis_lap, thesis_stock) or a YAML file",
+    )
+    p.add_argument("--robots", type=int, metavar="N", help="robots amiro1..N with generated orders")
+    p.add_argument("--seed", type=int, metavar="S", help="override the scenario's seed")
+    p.add_argument("--preset", metavar="NAME", help="schema preset (default, thesis)")
+    p.add_argument("--video", metavar="FILE", help="write a video (.gif or .mp4)")
+    p.add_argument("--video-fps", type=float, default=20.0, metavar="FPS", help="video frame rate")
+    p.add_argument("--video-width", type=int, default=640, metavar="PX", help="video width")
+    p.add_argument("--log", metavar="DIR", help="write tracking.csv and events.json to DIR")
+    p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
+    p.set_defaults(handler=run)
+
+
+def _scenario(args: argparse.Namespace):  # type: ignore[no-untyped-def]
+    from dataclasses import replace
+
+    from auranav.scenario.spec import load_scenario, with_robot_count
+
+    scenario = load_scenario(args.scenario)
+    if args.seed is not None:
+        if args.seed < 0:
+            raise UsageError(f"--seed must be >= 0, got {args.seed}")
+        scenario = replace(scenario, sim=replace(scenario.sim, seed=args.seed))
+    if args.preset is not None:
+        try:
+            config = SchemaConfig.preset(args.preset)
+        except InputError as error:
+            raise UsageError(str(error)) from None
+        scenario = replace(scenario, preset=args.preset.lower(), schema_config=config)
+    if args.robots is not None:
+        scenario = with_robot_count(scenario, args.robots)
+    return scenario
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the scenario and print the summary.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments of ``auranav run``.
+
+    Returns
+    -------
+    int
+        0 when every order succeeded, 1 otherwise.
+    """
+    video_path = Path(args.video) if args.video else None
+    if video_path is not None and video_path.suffix.lower() not in (".gif", ".mp4"):
+        raise UsageError(f"--video must name a .gif or .mp4 file, got {args.video!r}")
+    if not (math.isfinite(args.video_fps) and 0 < args.video_fps <= 100):
+        raise UsageError(f"--video-fps must be in (0, 100], got {args.video_fps}")
+    scenario = _scenario(args)
+    from auranav.scenario.runner import FleetRun
+    from auranav.sim.tracking_log import TrackingLog
+    from auranav.viz.video import RunVideo
+
+    log_dir = Path(args.log) if args.log else None
+    staging = None
+    if log_dir is not None:
+        try:
+            log_dir.mkdir(parents=True, exist_ok=True)
+        except OSError as error:
+            raise InputError(f"cannot create log folder {log_dir}: {error.strerror}") from None
+        staging = Path(tempfile.mkdtemp(prefix=".auranav-run-", dir=log_dir))
+    if video_path is not None and not video_path.parent.exists():
+        try:
+            video_path.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as error:
+            raise InputError(
+                f"cannot create folder {video_path.parent}: {error.strerror}"
+            ) from None
+    tracking = TrackingLog(staging / "tracking.csv") if staging is not None else None
+    video = None
+    try:
+        fleet = FleetRun(scenario, tracking_log=tracking)
+        if video_path is not None:
+            world = scenario.world
+            video = RunVideo(
+                video_path,
+                world.image,
+                world.frame,
+                fps=args.video_fps,
+                width_px=args.video_width,
+                title=scenario.name,
+            )
+        summary = fleet.run(video=video, video_period_s=VIDEO_PERIOD_S, progress=not args.json)
+        if video is not None:
+            video.close()
+        if tracking is not None and staging is not None and log_dir is not None:
+            tracking.close()
+            events = {"collisions": summary.events, "orders": summary.to_json()["orders"]}
+            (staging / "events.json").write_text(json.dumps(events, indent=2) + "\n")
+            for name in ("tracking.csv", "events.json"):
+                (staging / name).replace(log_dir / name)
+    except BaseException:
+        if video is not None:
+            video.discard()
+        if tracking is not None:
+            tracking.discard()
+        raise
+    finally:
+        if staging is not None:
+            shutil.rmtree(staging, ignore_errors=True)
+    if args.json:
+        json.dump(summary.to_json(), sys.stdout)
+        sys.stdout.write("\n")
+    else:
+        print(summary.table())
+        if video_path is not None:
+            print(f"wrote {video_path}")
+        if log_dir is not None:
+            print(f"wrote {log_dir / 'tracking.csv'} and {log_dir / 'events.json'}")
+    return 0 if summary.all_succeeded else 1

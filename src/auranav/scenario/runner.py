@@ -1,0 +1,306 @@
+"""Run a scenario end to end: the whole AuRA stack on the simulator, measured.
+
+One in-process bus on a SimClock, one executor, in tick order: the simulator and its bus
+driver (100 Hz), a beacon and a field server (leg fields computed once per key), per robot a
+schema controller (the five motor schemas at their preset rates) and a plan sequencer
+(10 Hz), the mission planner (10 Hz) holding every order, and the traffic manager when
+:mod:`auranav.planning` provides one. The run ends when every order has ended or at the
+scenario's time limit (orders still open then fail with that reason). A seed gives one run.
+
+Figures come from :mod:`auranav.scenario.metrics` on the noise-free tracking log; the leg being
+driven at each moment (for the cross-track error) is taken from the plan sequencers' state.
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from auranav.planning.config import PlanningConfig
+from auranav.planning.messages import OrderReport, OrderStatus
+from auranav.planning.mission_planner import MissionPlanner
+from auranav.planning.path_sequencer import PathSequencer
+from auranav.planning.plan_sequencer import PlanSequencer
+from auranav.scenario.metrics import (
+    LegInterval,
+    LoopCoordinate,
+    cross_track,
+    min_separation_m,
+    overtakes,
+    queue_waits,
+)
+from auranav.scenario.sim_rig import ProgressBar, SimRig
+from auranav.scenario.spec import Scenario
+from auranav.scenario.summary import OrderRecord, RunSummary
+from auranav.scenario.world_topology import LegFieldCache, WorldTopology
+from auranav.schemas.controller import SchemaController
+from auranav.services.beacon import Beacon, serve_beacon
+from auranav.services.field_server import FieldServer
+from auranav.sim.tracking_log import TrackingLog
+from auranav.viz.video import RunVideo
+from auranav.world.route_graph import build_route_graph, concatenate
+
+
+@dataclass
+class _LegLog:
+    """Leg switches of one robot: (time, key text or None)."""
+
+    robot: str
+    current: str | None = None
+    since_s: float = 0.0
+
+
+class FleetRun:
+    """The whole stack of one scenario, built and ready to run.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        What to run.
+    tracking_log : TrackingLog or None
+        Also write the tracking log there.
+    planning : PlanningConfig or None
+        Plan sequencer and mission planner settings; order time limits default to the
+        scenario's time limit.
+    """
+
+    def __init__(
+        self,
+        scenario: Scenario,
+        *,
+        tracking_log: TrackingLog | None = None,
+        planning: PlanningConfig | None = None,
+    ) -> None:
+        self.scenario = scenario
+        world = scenario.world
+        self.rig = SimRig(
+            world,
+            scenario.robots,
+            tags=world.tags,
+            obstacles=scenario.sim.obstacles,
+            config=scenario.sim.config,
+            seed=scenario.seed,
+            tracking_log=tracking_log,
+        )
+        bus, executor = self.rig.bus, self.rig.executor
+        self.graph = build_route_graph(world)
+        self.topology = WorldTopology(self.graph)
+        self.fields = LegFieldCache(self.topology)
+        self.field_server = FieldServer(self.fields)
+        serve_beacon(bus, Beacon(self.topology))
+        self.path_sequencer = PathSequencer(self.topology)
+        config = planning or PlanningConfig(time_limit_s=scenario.time_limit_s)
+        self.traffic = self._traffic_manager()
+        self.mission = MissionPlanner(self.path_sequencer, bus.clock, config)
+        rng = np.random.default_rng(scenario.seed + 1)
+        self.controllers: dict[str, SchemaController] = {}
+        self.sequencers: dict[str, PlanSequencer] = {}
+        self._legs: dict[str, _LegLog] = {}
+        self.intervals: list[LegInterval] = []
+        for robot in scenario.robots:
+            controller = SchemaController(robot.name, scenario.schema_config, self.field_server)
+            controller.attach(bus)
+            controller.add_to(executor)
+            sequencer = PlanSequencer(
+                robot.name,
+                self.path_sequencer,
+                config,
+                np.random.default_rng(rng.integers(2**32)),
+                traffic=self.traffic is not None,
+            )
+            sequencer.attach(bus)
+            sequencer.add_to(executor)
+            self.controllers[robot.name] = controller
+            self.sequencers[robot.name] = sequencer
+            self.mission.add_robot(sequencer, self._start_tag(robot.x_m, robot.y_m))
+            self._legs[robot.name] = _LegLog(robot.name)
+        self.mission.add_to(executor)
+        executor.add(self._watch_legs, rate_hz=50.0, name="leg-watch")
+        self.records: list[OrderRecord] = []
+        self._reports: dict[int, OrderRecord] = {}
+        self.mission.on_report.append(self._on_report)
+
+    # --- wiring helpers -------------------------------------------------------------------------
+
+    def _traffic_manager(self) -> Any:
+        """Serve the planning layer's traffic manager if it exists (None otherwise)."""
+        try:
+            module = importlib.import_module("auranav.planning.traffic")
+        except ImportError:
+            return None
+        factory: Callable[..., Any] | None = getattr(module, "serve_for_run", None)
+        if factory is None:
+            return None
+        return factory(self.rig.bus, self.graph, self.topology, self.rig.executor)
+
+    def _start_tag(self, x_m: float, y_m: float) -> int | None:
+        for tag in self.scenario.world.tags:
+            if math.hypot(tag.x_m - x_m, tag.y_m - y_m) < 0.02:
+                return tag.id
+        return None
+
+    def _watch_legs(self) -> None:
+        now = self.rig.clock.now_s()
+        for name, log in self._legs.items():
+            leg = self.sequencers[name].leg
+            key = leg.key if leg is not None and self.sequencers[name].busy else None
+            if key != log.current:
+                self._close_leg(log, now)
+                log.current, log.since_s = key, now
+
+    def _close_leg(self, log: _LegLog, now: float) -> None:
+        if log.current is not None and now > log.since_s:
+            self.intervals.append(
+                LegInterval(
+                    log.robot, log.since_s, now, self.topology.polyline(log.current), log.current
+                )
+            )
+
+    def _on_report(self, report: OrderReport) -> None:
+        record = self._reports.get(report.order_id)
+        if record is None:
+            return
+        record.status = report.status.value
+        record.reason = report.reason
+        if report.started_s >= 0:
+            record.start_s = report.started_s
+        if report.ended_s >= 0:
+            record.end_s = report.ended_s
+
+    # --- running --------------------------------------------------------------------------------
+
+    def submit_orders(self) -> None:
+        """Hand every order of the scenario to the mission planner (they queue per robot)."""
+        world = self.scenario.world
+        where: dict[str, str] = {}
+        for robot in self.scenario.robots:
+            tag = self._start_tag(robot.x_m, robot.y_m)
+            label = world.tag(tag).station if tag is not None else None
+            where[robot.name] = label or f"({robot.x_m:.2f}, {robot.y_m:.2f})"
+        for order in self.scenario.orders:
+            record = OrderRecord(order.robot, where[order.robot], order.to)
+            self.records.append(record)
+            report = self.mission.submit(order.robot, order.to)
+            self._reports[report.order_id] = record
+            self._on_report(report)
+            if report.status is not OrderStatus.FAILED:
+                try:
+                    tag = self.path_sequencer.resolve(order.to)
+                    where[order.robot] = self.path_sequencer.station_name(tag)
+                except Exception:  # noqa: BLE001 - the planner already judged the order
+                    pass
+
+    def states(self) -> dict[str, str]:
+        """Return every robot's plan state, with its hold if any (for the video)."""
+        out = {}
+        for name, seq in self.sequencers.items():
+            hold = seq.hold
+            out[name] = f"{seq.state} ({hold})" if hold else seq.state
+        return out
+
+    def run(
+        self, *, video: RunVideo | None = None, video_period_s: float = 0.5, progress: bool = False
+    ) -> RunSummary:
+        """Submit the orders, run to the end, and measure.
+
+        Parameters
+        ----------
+        video : RunVideo or None
+            Receives a frame every ``video_period_s`` simulated seconds.
+        video_period_s : float
+            Simulated seconds between frames.
+        progress : bool
+            Draw a progress bar on stderr.
+
+        Returns
+        -------
+        RunSummary
+        """
+        self.submit_orders()
+        bar = ProgressBar(self.scenario.time_limit_s, self.scenario.name) if progress else None
+        timing = self.rig.run(
+            self.mission.all_ended,
+            time_limit_s=self.scenario.time_limit_s,
+            video=video,
+            video_period_s=video_period_s,
+            states=self.states,
+            progress=bar,
+        )
+        now = self.rig.clock.now_s()
+        for record in self.records:
+            if record.status in ("queued", "running"):
+                record.reason = (
+                    f"scenario time limit of {self.scenario.time_limit_s:g} s reached "
+                    f"while {record.status}"
+                )
+                record.status = "failed"
+                if record.status == "running":
+                    record.end_s = now
+        for log in self._legs.values():
+            self._close_leg(log, now)
+            log.current = None
+        return self._summary(timing.sim_time_s, timing.wall_time_s)
+
+    def _summary(self, sim_time_s: float, wall_time_s: float) -> RunSummary:
+        tracks = self.rig.tracks()
+        by_robot = {t.robot: t for t in tracks}
+        for record in self.records:
+            if not math.isfinite(record.start_s):
+                continue
+            end = record.end_s if math.isfinite(record.end_s) else math.inf
+            legs = [
+                LegInterval(i.robot, max(i.start_s, record.start_s), min(i.end_s, end), i.centre_m)
+                for i in self.intervals
+                if i.robot == record.robot and i.end_s > record.start_s and i.start_s < end
+            ]
+            stats = cross_track(by_robot[record.robot], legs).stats()
+            record.mean_xte_mm, record.max_xte_mm = stats.mean_mm, stats.max_mm
+        busy: dict[str, list[tuple[float, float]]] = {}
+        for record in self.records:
+            if math.isfinite(record.start_s):
+                end = record.end_s if math.isfinite(record.end_s) else sim_time_s
+                busy.setdefault(record.robot, []).append((record.start_s, end))
+        loop = LoopCoordinate(concatenate(self.graph.graph, list(self.graph.loop)))
+        config = self.scenario.sim.config
+        noise = config.noise
+        perception = self.scenario.schema_config.perception
+        pose = (
+            "fused odometry + tracking fixes"
+            if perception.odometry_between_fixes
+            else "latest tracking fix"
+        ) + f" at {config.rates.tracking_hz:g} Hz"
+        noise_text = (
+            f"fixes sd {1000 * noise.pose_fix_sd_m:g} mm / {noise.pose_fix_heading_sd_rad:g} rad, "
+            f"ring sd {noise.ring_sd_ticks:g} ticks, wheel slip sd {noise.wheel_slip_sd:g}, "
+            f"log sd {1000 * noise.tracking_log_sd_m:g} mm"
+            if noise.enabled
+            else "off"
+        )
+        sc = self.scenario.schema_config
+        rates = (
+            f"sim step {1000 * config.rates.step_s:g} ms; move-robot {1 / sc.move_robot.period_s:g}"
+            f" Hz, move-to-target {1 / sc.move_to_target.period_s:g} Hz, stay-on-path "
+            f"{1 / sc.stay_on_path.period_s:g} Hz, plan sequencer 10 Hz"
+        )
+        return RunSummary(
+            scenario=self.scenario.name,
+            orders=self.records,
+            collisions=len(self.rig.driver.events),
+            min_separation_m=min_separation_m(tracks),
+            queue_waits=len(queue_waits(tracks, busy)),
+            overtakes=len(overtakes(tracks, loop)),
+            sim_time_s=sim_time_s,
+            wall_time_s=wall_time_s,
+            pose_source=pose,
+            noise=noise_text,
+            rates=rates,
+            events=[
+                {"time_s": e.time_s, "kind": e.kind, "robots": list(e.robots), "other": e.other}
+                for e in self.rig.driver.events
+            ],
+        )

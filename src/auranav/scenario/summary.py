@@ -1,0 +1,178 @@
+"""The summary of a run: per-order outcomes and fleet figures, as JSON and as a table."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+from auranav.scenario.metrics import POSE_SOURCE
+
+
+@dataclass
+class OrderRecord:
+    """One transport order and how it went.
+
+    Parameters
+    ----------
+    robot : str
+        Robot name.
+    start : str
+        Where it started (station name, or a pose).
+    to : str
+        The target station as ordered.
+    status : str
+        ``queued``, ``running``, ``succeeded`` or ``failed``.
+    reason : str
+        Why it failed ("" otherwise).
+    start_s, end_s : float
+        Bus times it started and ended (NaN while not started / not ended).
+    mean_xte_mm, max_xte_mm : float
+        Cross-track error over the order (NaN when it did not move).
+    """
+
+    robot: str
+    start: str
+    to: str
+    status: str = "queued"
+    reason: str = ""
+    start_s: float = math.nan
+    end_s: float = math.nan
+    mean_xte_mm: float = math.nan
+    max_xte_mm: float = math.nan
+
+    @property
+    def duration_s(self) -> float:
+        """Seconds from start to end (NaN unless both are known)."""
+        return self.end_s - self.start_s
+
+
+@dataclass
+class RunSummary:
+    """Everything ``auranav run`` reports.
+
+    Parameters
+    ----------
+    scenario : str
+        Scenario name.
+    orders : list of OrderRecord
+    collisions : int
+        Collision events reported by the simulator.
+    min_separation_m : float
+        Smallest centre distance of two robots (inf with one robot).
+    queue_waits : int
+        Queue-wait episodes (see :mod:`auranav.scenario.metrics`).
+    overtakes : int
+        Overtakes on the transit loop.
+    sim_time_s, wall_time_s : float
+        Simulated and real time of the run.
+    pose_source : str
+        What the robots' controllers used as their pose.
+    noise : str
+        The simulator's noise settings in one line.
+    rates : str
+        Control and simulation rates in one line.
+    """
+
+    scenario: str
+    orders: list[OrderRecord]
+    collisions: int
+    min_separation_m: float
+    queue_waits: int
+    overtakes: int
+    sim_time_s: float
+    wall_time_s: float
+    pose_source: str = ""
+    noise: str = ""
+    rates: str = ""
+    events: list[dict[str, Any]] = field(default_factory=list)
+
+    @property
+    def real_time_factor(self) -> float:
+        """Simulated seconds per wall second."""
+        return self.sim_time_s / self.wall_time_s if self.wall_time_s > 0 else math.inf
+
+    @property
+    def all_succeeded(self) -> bool:
+        """True when there were orders and every one succeeded."""
+        return bool(self.orders) and all(o.status == "succeeded" for o in self.orders)
+
+    def to_json(self) -> dict[str, Any]:
+        """Return the JSON object of ``auranav run --json`` (NaN and inf become null).
+
+        Returns
+        -------
+        dict
+        """
+        return {
+            "orders": [
+                {
+                    "robot": o.robot,
+                    "from": o.start,
+                    "to": o.to,
+                    "status": o.status,
+                    "reason": o.reason,
+                    "duration_s": _num(o.duration_s, 2),
+                    "mean_xte_mm": _num(o.mean_xte_mm, 3),
+                    "max_xte_mm": _num(o.max_xte_mm, 3),
+                }
+                for o in self.orders
+            ],
+            "collisions": self.collisions,
+            "min_separation_m": _num(self.min_separation_m, 4),
+            "queue_waits": self.queue_waits,
+            "overtakes": self.overtakes,
+            "sim_time_s": _num(self.sim_time_s, 2),
+            "wall_time_s": _num(self.wall_time_s, 2),
+            "real_time_factor": _num(self.real_time_factor, 2),
+        }
+
+    def table(self) -> str:
+        """Return the human-readable summary (orders table, fleet figures, sources).
+
+        Returns
+        -------
+        str
+        """
+        rows = [("robot", "from", "to", "status", "time s", "xte mean mm", "xte max mm", "reason")]
+        for o in self.orders:
+            rows.append(
+                (
+                    o.robot,
+                    o.start,
+                    o.to,
+                    o.status,
+                    _fmt(o.duration_s, 1),
+                    _fmt(o.mean_xte_mm, 2),
+                    _fmt(o.max_xte_mm, 2),
+                    o.reason,
+                )
+            )
+        widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]) - 1)]
+        lines = [f"scenario {self.scenario}"]
+        for r in rows:
+            lines.append(
+                "  ".join(c.ljust(w) for c, w in zip(r[:-1], widths, strict=True)) + "  " + r[-1]
+            )
+        ok = sum(o.status == "succeeded" for o in self.orders)
+        lines += [
+            f"orders succeeded: {ok}/{len(self.orders)}",
+            f"collisions: {self.collisions}   min separation: {_fmt(self.min_separation_m, 3)} m   "
+            f"queue waits: {self.queue_waits}   overtakes: {self.overtakes}",
+            f"sim time {self.sim_time_s:.1f} s, wall time {self.wall_time_s:.1f} s, "
+            f"real-time factor {self.real_time_factor:.1f}x",
+            f"cross-track error from the {POSE_SOURCE}; controllers' pose: {self.pose_source}",
+        ]
+        if self.noise:
+            lines.append(f"noise: {self.noise}")
+        if self.rates:
+            lines.append(f"rates: {self.rates}")
+        return "\n".join(lines)
+
+
+def _num(value: float, digits: int) -> float | None:
+    return round(value, digits) if math.isfinite(value) else None
+
+
+def _fmt(value: float, digits: int) -> str:
+    return f"{value:.{digits}f}" if math.isfinite(value) else "-"
