@@ -109,7 +109,7 @@ class TrafficConfig:
     merge_ahead_m: float = 0.15
     merge_approach_m: float = 0.35
     on_loop_m: float = 0.08
-    fork_clearance_m: float = 0.45
+    fork_clearance_m: float = 0.7
     parking_spacing_m: float = 0.3
     spur_region_margin_m: float = 0.08
 
