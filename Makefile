@@ -17,7 +17,9 @@ setup: $(STAMP)
 
 ## The main job: the Assembly Line demo, written to out/.
 demo: $(STAMP)
-	$(VENV)/bin/auranav demo --out out
+	@mkdir -p out
+	$(VENV)/bin/auranav run default --video out/demo.gif --log out --json > out/summary.json
+	$(PY) -c 'import json; from auranav.scenario.summary import print_table; print_table(json.load(open("out/summary.json")))'
 
 ## The whole test suite.
 test: $(STAMP)

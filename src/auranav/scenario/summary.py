@@ -176,3 +176,31 @@ def _num(value: float, digits: int) -> float | None:
 
 def _fmt(value: float, digits: int) -> str:
     return f"{value:.{digits}f}" if math.isfinite(value) else "-"
+
+
+def print_table(summary: dict[str, Any]) -> None:
+    """Print the orders and fleet figures of a ``--json`` summary as a table (``make demo``).
+
+    Parameters
+    ----------
+    summary : dict
+        The JSON object of ``auranav run --json``.
+    """
+    header = ("robot", "from", "to", "status", "time s", "xte mean mm", "xte max mm")
+    rows = [header]
+    for o in summary["orders"]:
+        cells = (o["duration_s"], o["mean_xte_mm"], o["max_xte_mm"])
+        rows.append(
+            (o["robot"], o["from"], o["to"], o["status"])
+            + tuple("-" if c is None else f"{c:g}" for c in cells)
+        )
+    widths = [max(len(str(r[i])) for r in rows) for i in range(len(header))]
+    for r in rows:
+        print("  ".join(str(c).ljust(w) for c, w in zip(r, widths, strict=True)))
+    ok = sum(o["status"] == "succeeded" for o in summary["orders"])
+    print(
+        f"orders succeeded {ok}/{len(summary['orders'])}, collisions {summary['collisions']}, "
+        f"min separation {summary['min_separation_m']} m, queue waits {summary['queue_waits']}, "
+        f"overtakes {summary['overtakes']}, sim {summary['sim_time_s']} s in "
+        f"{summary['wall_time_s']} s wall ({summary['real_time_factor']}x real time)"
+    )
