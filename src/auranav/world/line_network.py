@@ -475,8 +475,8 @@ def _fit_fork(
     arm_pts = []
     for arm in arms:
         length = _length(arm)
-        s1 = min(7 * w, length - 3 * w)
-        if s1 - w < 2 * w:
+        s1 = min(7 * w, length - 1.5 * w)
+        if s1 - w < 1.5 * w:
             return None
         arm_pts.append(_cut(arm, w, s1))
     stem_len = _length(stem)
@@ -526,8 +526,10 @@ def _fix_forks(graph: _Graph, width_px: float) -> None:
         dirs = [_direction(b, reach) for b in branches]
         pairs = [(0, 1, 2), (0, 2, 1), (1, 2, 0)]
         i, j, k = min(pairs, key=lambda p: _angle_deg(dirs[p[0]], dirs[p[1]]))
-        if _angle_deg(dirs[i], dirs[j]) > 100:
-            continue  # not a Y
+        if _angle_deg(dirs[i], dirs[j]) >= 90 or min(
+            _angle_deg(dirs[k], dirs[i]), _angle_deg(dirs[k], dirs[j])
+        ) <= 120:
+            continue  # not a Y fork (the route graph reports it)
         stem = branches[k]
         t = _fit_fork(stem, (branches[i], branches[j]), width_px)
         if t is None:
