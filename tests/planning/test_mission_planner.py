@@ -110,7 +110,7 @@ def test_an_order_that_cannot_be_routed_fails_with_the_reason(rig):
     rig.run(0.3)
     report = planner.status(1)
     assert report.status is OrderStatus.FAILED
-    assert report.reason == "no route from 6 to Station A"
+    assert report.reason == "no route from tag 6 to Station A"
 
 
 def test_services_from_another_node(rig):

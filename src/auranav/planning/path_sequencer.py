@@ -171,7 +171,9 @@ class PathSequencer:
         str
         """
         info = self.topology.tags.get(tag_id)
-        return info.station if info is not None and info.station else str(tag_id)
+        if info is not None and info.role is TagRole.STATION and info.station:
+            return info.station
+        return f"tag {tag_id}"
 
     def plan(self, start_tag: int, target_tag: int) -> Plan:
         """Return the plan from tag ``start_tag`` to station ``target_tag``.

@@ -1,0 +1,102 @@
+"""A world's route graph as the :class:`~auranav.services.topology.Topology` of the planners.
+
+The beacon, the path sequencer and the plan sequencer share it.
+
+Routes come from :func:`auranav.world.routes.route` and are cached per ``(start, target)``
+(the beacon asks at every tag read). A route may start at a station or at any other tag on the
+line (a re-plan from the last waypoint passed): it is then routed from the tag's position.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+from auranav.errors import InputError
+from auranav.services.topology import LegView, SimpleLeg, TagInfo, TagRole
+from auranav.world.route_graph import RouteGraph
+from auranav.world.routes import LegKind, RouteParams, route
+
+
+class WorldTopology:
+    """Tags and routes of a world's route graph.
+
+    Parameters
+    ----------
+    graph : RouteGraph
+        The world's route graph.
+    params : RouteParams or None
+        Overlap and band widths of the legs (default :class:`RouteParams`).
+    """
+
+    def __init__(self, graph: RouteGraph, params: RouteParams | None = None) -> None:
+        self.graph = graph
+        self.params = params or RouteParams()
+        self._routes: dict[tuple[int, int], tuple[SimpleLeg, ...]] = {}
+        forks: dict[int, str] = {}
+        for station in graph.world.stations:
+            assert station.station is not None
+            for leg in self.legs(station.id, station.id):  # a lap: gateway and descent forks
+                if leg.kind_name == "LEAVE":
+                    forks[leg.end_tag] = station.station
+                if leg.kind_name == "DESCEND":
+                    forks[leg.start_tag] = station.station
+        tags: dict[int, TagInfo] = {}
+        for tag in graph.world.tags:
+            if tag.station is not None:
+                tags[tag.id] = TagInfo(tag.id, TagRole.STATION, tag.station)
+            elif tag.id in forks:
+                tags[tag.id] = TagInfo(tag.id, TagRole.FORK, forks[tag.id])
+            else:
+                tags[tag.id] = TagInfo(tag.id, TagRole.LINE, "")
+        self._tags = tags
+
+    @property
+    def tags(self) -> Mapping[int, TagInfo]:
+        """The tag table by id."""
+        return self._tags
+
+    def legs(self, start_tag: int, target_tag: int) -> Sequence[LegView]:
+        """Return the legs from tag ``start_tag`` to station ``target_tag`` (() if none).
+
+        Parameters
+        ----------
+        start_tag : int
+            A station, or any tag on the line.
+        target_tag : int
+            A station.
+
+        Returns
+        -------
+        sequence of LegView
+        """
+        key = (start_tag, target_tag)
+        if key not in self._routes:
+            self._routes[key] = self._route(start_tag, target_tag)
+        return self._routes[key]
+
+    def _route(self, start_tag: int, target_tag: int) -> tuple[SimpleLeg, ...]:
+        world = self.graph.world
+        try:
+            start = world.tag(start_tag)
+            goal = world.tag(target_tag)
+            found = route(
+                self.graph, start if start.station else start.position_m, goal, self.params
+            )
+        except InputError:
+            return ()
+        legs = list(found.legs)
+        if start.station is None:  # from a pose: drive from the leg that leaves this tag
+            starting = [
+                i for i, leg in enumerate(legs) if leg.start_tag and leg.start_tag.id == start_tag
+            ]
+            legs = legs[starting[0] :] if starting else legs
+        out = []
+        for i, leg in enumerate(legs):
+            first = leg.start_tag.id if leg.start_tag is not None else start_tag
+            kind = leg.kind
+            if i == 0 and start.station is None and kind is LegKind.LEAVE:
+                kind = LegKind.TRANSIT  # a pose on the loop does not leave a station
+            out.append(
+                SimpleLeg(kind.name, first if i else start_tag, leg.end_tag.id, str(leg.key))
+            )
+        return tuple(out)
