@@ -179,3 +179,64 @@ def test_machine_declaration_is_checked():
         if state.final or state.id == "error":
             continue
         assert "error" in targets, state.id
+
+
+def test_traffic_holds_stop_the_robot_and_are_no_stall():
+    from auranav.bus.messages import Feedback
+    from auranav.planning.messages import (
+        TRAFFIC_PERMIT,
+        PermitAnswer,
+        PermitKind,
+        PermitRequest,
+    )
+
+    rig = Rig(PlanningConfig(stall_window_s=2.0), traffic=True)
+    asked: list[PermitRequest] = []
+    grant = {PermitKind.MERGE: False, PermitKind.ENTER_SPUR: False}
+
+    def answer(request: PermitRequest) -> PermitAnswer:
+        asked.append(request)
+        if request.kind in grant and not grant[request.kind]:
+            return PermitAnswer(False, f"{request.kind.value} held by the test")
+        return PermitAnswer(True)
+
+    rig.bus.serve(TRAFFIC_PERMIT, PermitRequest, PermitAnswer, answer)
+    holds: list[Feedback] = []
+    rig.bus.subscribe(
+        topics.feedback(ROBOT),
+        Feedback,
+        lambda m: holds.append(m) if m.sender == "traffic" else None,
+    )
+    start(rig)
+    rig.run(5.0)
+    seq = rig.sequencer
+    assert seq.state == "navigate_to_gateway" and seq.hold == "merge held by the test"
+    assert [h.factor for h in holds] == [0.0]  # everyone on the robot inhibited
+    assert seq.escape.count == 0  # held on purpose: no stall
+    assert {(r.kind, r.tag_id) for r in asked} == {(PermitKind.MERGE, 2)}
+    grant[PermitKind.MERGE] = True
+    rig.run(0.2)
+    assert seq.hold == "" and [h.factor for h in holds] == [0.0, 1.0]
+    rig.schemas.reach(2)
+    rig.run(0.2)
+    assert (PermitKind.RELEASE, 2) in {(r.kind, r.tag_id) for r in asked}
+    rig.schemas.reach(6)
+    rig.schemas.reach(3)  # the descent fork: the side track needs a permit
+    rig.run(3.0)
+    assert seq.state == "navigate_to_descent" and seq.hold == "enter_spur held by the test"
+    assert seq.escape.count == 0
+    grant[PermitKind.ENTER_SPUR] = True
+    rig.run(0.2)
+    assert seq.state == "navigate_to_goal" and seq.hold == ""
+    assert rig.schemas.goals[T][-1] == LegGoal(1, 4, 3)
+    rig.schemas.reach(4)
+    rig.run(0.1)
+    assert seq.state == "done"
+
+
+def test_no_traffic_manager_means_a_hold_with_the_reason_until_the_time_limit():
+    rig = Rig(PlanningConfig(traffic_timeout_s=0.2), traffic=True)
+    start(rig)
+    rig.run(1.0)
+    assert rig.sequencer.hold.startswith("no answer from the traffic manager")
+    assert rig.sequencer.state == "navigate_to_gateway"
