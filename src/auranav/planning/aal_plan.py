@@ -79,7 +79,7 @@ class AalPlan(StateMachine):
         | idle.to(navigate_to_goal, cond="leg_descends")
     )
     ascend = navigate_to_gateway.to(navigate_to_descent)
-    transit = navigate_to_descent.to.itself()
+    transit = navigate_to_descent.to.itself()  # type: ignore[no-untyped-call]
     descend = navigate_to_descent.to(navigate_to_goal) | navigate_to_gateway.to(navigate_to_goal)
     arrive = navigate_to_goal.to(done)
     fault = (

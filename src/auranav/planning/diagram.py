@@ -50,7 +50,7 @@ def plan_diagram(machine: type[StateMachine], fmt: DiagramFormat = "mermaid") ->
     str
     """
     if fmt == "mermaid":
-        return format(machine, "mermaid")  # type: ignore[no-any-return]
+        return format(machine, "mermaid")
     if fmt != "dot":
         raise ValueError(f"diagram format must be 'mermaid' or 'dot', got {fmt!r}")
     lines = [f"digraph {machine.__name__} {{", "    rankdir=LR;", "    start [shape=point];"]

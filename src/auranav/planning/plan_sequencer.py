@@ -386,7 +386,7 @@ class PlanSequencer:
             return
         following = self.leg_index + 1
         if following >= len(self.plan.legs):
-            event = result.event.value
+            event = result.event.value if result.event else "a waypoint"
             self._fault(f"beacon reports {event} at {result.tag_id} after the last leg")
             return
         kind = self.plan.legs[following].kind

@@ -11,6 +11,7 @@ reported to ``on_end``; the ends of handles it replaced or cancelled itself are 
 from __future__ import annotations
 
 from collections.abc import Callable
+from functools import partial
 from typing import Any
 
 from auranav.bus import topics
@@ -113,7 +114,7 @@ class SchemaGroupClient:
         self.calls.append((kind, schema_id))
         handle = self._clients[schema_id].send_goal(goal, accept_timeout_s=self._accept_timeout_s)
         self._handles[schema_id] = handle
-        handle.add_done_callback(lambda h, s=schema_id: self._ended(s, h))
+        handle.add_done_callback(partial(self._ended, schema_id))
 
     def _ended(self, schema_id: SchemaId, handle: Handle) -> None:
         if self._handles.get(schema_id) is handle:

@@ -28,6 +28,7 @@ from __future__ import annotations
 import math
 from collections.abc import Collection, Iterable, Mapping
 from dataclasses import dataclass, field
+from functools import partial
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -355,11 +356,10 @@ class TrafficManager:
             Robot names.
         """
         for robot in robots:
-            bus.subscribe(
-                topics.pose(robot),
-                PoseFix,
-                lambda fix, r=robot: self.update_pose(r, (fix.pose.x_m, fix.pose.y_m)),
-            )
+            bus.subscribe(topics.pose(robot), PoseFix, partial(self._on_fix, robot))
+
+    def _on_fix(self, robot: str, fix: PoseFix) -> None:
+        self.update_pose(robot, (fix.pose.x_m, fix.pose.y_m))
 
     def update_pose(self, robot: str, position_m: tuple[float, float]) -> None:
         """Record where ``robot`` is now.
