@@ -526,9 +526,10 @@ def _fix_forks(graph: _Graph, width_px: float) -> None:
         dirs = [_direction(b, reach) for b in branches]
         pairs = [(0, 1, 2), (0, 2, 1), (1, 2, 0)]
         i, j, k = min(pairs, key=lambda p: _angle_deg(dirs[p[0]], dirs[p[1]]))
-        if _angle_deg(dirs[i], dirs[j]) >= 90 or min(
-            _angle_deg(dirs[k], dirs[i]), _angle_deg(dirs[k], dirs[j])
-        ) <= 120:
+        if (
+            _angle_deg(dirs[i], dirs[j]) >= 90
+            or min(_angle_deg(dirs[k], dirs[i]), _angle_deg(dirs[k], dirs[j])) <= 120
+        ):
             continue  # not a Y fork (the route graph reports it)
         stem = branches[k]
         t = _fit_fork(stem, (branches[i], branches[j]), width_px)
