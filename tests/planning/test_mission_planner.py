@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pytest
+from planning_rig import ROBOT, Rig
 
 from auranav.bus.bus import Bus
 from auranav.bus.errors import ServiceError
@@ -18,7 +19,6 @@ from auranav.planning.messages import (
 )
 from auranav.planning.mission_planner import MissionPlanner, serve_mission_planner
 from auranav.schemas.ids import SchemaId
-from conftest import ROBOT, Rig
 
 
 def planner_for(rig: Rig, location="Station A") -> MissionPlanner:
@@ -34,7 +34,8 @@ def drive_through(rig: Rig, *tags: int) -> None:
         rig.run(0.2)
 
 
-def test_orders_queue_per_robot_and_report_statuses(rig):
+def test_orders_queue_per_robot_and_report_statuses():
+    rig = Rig()
     planner = planner_for(rig)
     first = planner.submit(ROBOT, "station_b")
     second = planner.submit(ROBOT, "STATION-A")
@@ -56,7 +57,8 @@ def test_orders_queue_per_robot_and_report_statuses(rig):
     assert planner.all_ended() and planner.idle(ROBOT)
 
 
-def test_unknown_station_and_robot_fail_at_once_with_a_clear_reason(rig):
+def test_unknown_station_and_robot_fail_at_once_with_a_clear_reason():
+    rig = Rig()
     planner = planner_for(rig)
     bad = planner.submit(ROBOT, "Assembly 9")
     assert bad.status is OrderStatus.FAILED
@@ -69,7 +71,8 @@ def test_unknown_station_and_robot_fail_at_once_with_a_clear_reason(rig):
         planner.status(7)
 
 
-def test_schema_failures_end_the_order_after_the_retry_budget(rig):
+def test_schema_failures_end_the_order_after_the_retry_budget():
+    rig = Rig()
     planner = planner_for(rig)
     planner.submit(ROBOT, "Station B")
     rig.run(0.3)
@@ -104,7 +107,8 @@ def test_a_blocked_station_fails_within_the_time_limit_not_as_a_stall():
     assert rig.sequencer.state == "failed" and rig.schemas.active == frozenset()
 
 
-def test_an_order_that_cannot_be_routed_fails_with_the_reason(rig):
+def test_an_order_that_cannot_be_routed_fails_with_the_reason():
+    rig = Rig()
     planner = planner_for(rig, location=6)  # on the loop: no route 6 -> Station A exists
     planner.submit(ROBOT, "Station A")
     rig.run(0.3)
@@ -113,7 +117,8 @@ def test_an_order_that_cannot_be_routed_fails_with_the_reason(rig):
     assert report.reason == "no route from tag 6 to Station A"
 
 
-def test_services_from_another_node(rig):
+def test_services_from_another_node():
+    rig = Rig()
     planner = planner_for(rig)
     serve_mission_planner(rig.bus, planner)
     client_bus = Bus(rig.bus.transport, rig.clock, node="client")

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from planning_rig import ROBOT, Rig
+
 from auranav.bus import topics
 from auranav.bus.messages import MotorAction
 from auranav.planning.aal_plan import AalPlan
@@ -9,7 +11,6 @@ from auranav.planning.config import PlanningConfig
 from auranav.planning.messages import PlanState, plan_state_topic
 from auranav.schemas.ids import SchemaId
 from auranav.schemas.messages import LegGoal
-from conftest import ROBOT, Rig
 
 M, W, A, T, P = (
     SchemaId.MOVE_ROBOT,
@@ -27,7 +28,8 @@ def start(rig: Rig, start_tag: int = 1, target_tag: int = 4) -> list:
     return outcomes
 
 
-def test_state_sequence_and_schema_groups_of_an_order(rig):
+def test_state_sequence_and_schema_groups_of_an_order():
+    rig = Rig()
     states: list[PlanState] = []
     rig.bus.subscribe(plan_state_topic(ROBOT), PlanState, states.append)
     outcomes = start(rig)
@@ -79,7 +81,8 @@ def test_state_sequence_and_schema_groups_of_an_order(rig):
     assert goal_state.leg_index == 3 and goal_state.leg_count == 4
 
 
-def test_schema_failure_goes_to_error_then_replans_from_the_last_waypoint(rig):
+def test_schema_failure_goes_to_error_then_replans_from_the_last_waypoint():
+    rig = Rig()
     outcomes = start(rig)
     rig.schemas.reach(2)
     rig.run(0.2)
@@ -148,13 +151,15 @@ def test_waiting_in_a_queue_is_not_a_stall():
     assert rig.sequencer.escape.count == 1
 
 
-def test_plan_starting_on_the_loop_begins_in_navigate_to_descent(rig):
+def test_plan_starting_on_the_loop_begins_in_navigate_to_descent():
+    rig = Rig()
     start(rig, 6, 4)
     assert rig.sequencer.state == "navigate_to_descent"
     assert rig.schemas.active == {T, P, A, M}
 
 
-def test_abort_stops_everything_and_reports(rig):
+def test_abort_stops_everything_and_reports():
+    rig = Rig()
     outcomes = start(rig)
     rig.sequencer.abort("time limit of 5 s exceeded")
     assert rig.sequencer.state == "failed"

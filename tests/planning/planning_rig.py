@@ -9,7 +9,6 @@ move-to-target reports exactly what the real one would.
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
 from auranav.bus import topics
 from auranav.bus.bus import Bus
@@ -139,8 +138,3 @@ class Rig:
 
     def run(self, seconds: float) -> None:
         self.executor.run_for(seconds)
-
-
-@pytest.fixture
-def rig() -> Rig:
-    return Rig()
