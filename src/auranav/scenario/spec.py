@@ -481,7 +481,7 @@ def _orders_per_robot(scenario: Scenario) -> int | None:
 
 
 def _loop_robots(graph: RouteGraph, count: int, first: int) -> list[RobotSpec]:
-    """Place ``count`` robots evenly on the loop, >= LOOP_SPACING_M apart, 0.2 m from forks."""
+    """Place ``count`` robots on the loop, >= LOOP_SPACING_M apart and 0.15 m from forks."""
     loop = concatenate(graph.graph, list(graph.loop) + [graph.loop[0]])
     seg = np.linalg.norm(np.diff(loop, axis=0), axis=1)
     s = np.concatenate([[0.0], np.cumsum(seg)])
@@ -490,23 +490,32 @@ def _loop_robots(graph: RouteGraph, count: int, first: int) -> list[RobotSpec]:
     free = np.ones(len(loop), dtype=bool)
     if forks.size:
         d = np.linalg.norm(loop[:, None, :] - forks[None, :, :], axis=2).min(axis=1)
-        free = d >= 0.2
+        free = d >= 0.15
+
+    def spaced(i: int, chosen: list[int]) -> bool:
+        gaps = [abs(s[i] - s[j]) for j in chosen]
+        return all(min(g, length - g) >= LOOP_SPACING_M for g in gaps)
+
+    # evenly spread first; where that fails, pack the remaining robots into the free spots
     chosen: list[int] = []
     for k in range(count):
         target = (k + 0.5) * length / count
         order = np.argsort(np.abs((s - target + length / 2) % length - length / 2))
         for i in order.tolist():
-            if not free[i] or i == len(loop) - 1:
-                continue
-            gaps = [abs(s[i] - s[j]) for j in chosen]
-            if all(min(g, length - g) >= LOOP_SPACING_M for g in gaps):
+            if free[i] and i < len(loop) - 1 and spaced(i, chosen):
                 chosen.append(i)
                 break
-        else:
-            raise UsageError(
-                f"--robots {first + count}: only {first + len(chosen)} robots fit "
-                f"({first} on stations, {len(chosen)} on the loop at >= {LOOP_SPACING_M} m)"
-            )
+    for i in range(len(loop) - 1):
+        if len(chosen) == count:
+            break
+        if free[i] and spaced(i, chosen):
+            chosen.append(i)
+    if len(chosen) < count:
+        raise UsageError(
+            f"--robots {first + count}: only {first + len(chosen)} robots fit "
+            f"({first} on stations, {len(chosen)} on the loop at >= {LOOP_SPACING_M} m)"
+        )
+    chosen.sort(key=lambda i: s[i])
     out = []
     for k, i in enumerate(chosen):
         d = loop[i + 1] - loop[i]
