@@ -17,7 +17,7 @@ def draw_route_graph(graph: RouteGraph, out: str | os.PathLike[str], *, dpi: int
     """Write a PNG of the route graph drawn over the world's map.
 
     Loop edges are blue, one-way side edges green, two-way edges orange, unusable arcs dashed
-    gray; arrows show the travel direction; forks are black dots, dead ends squares; every tag
+    red; arrows show the travel direction; forks are black dots, dead ends squares; every tag
     is a red dot with its id (and station name).
 
     Parameters
@@ -56,7 +56,7 @@ def draw_route_graph(graph: RouteGraph, out: str | os.PathLike[str], *, dpi: int
     for u, v, data in graph.graph.edges(data=True):
         pts = data["points"]
         if not data["usable"]:
-            style: dict[str, Any] = {"color": "0.5", "linestyle": "--", "linewidth": 1.2}
+            style: dict[str, Any] = {"color": "tab:red", "linestyle": "--", "linewidth": 1.2}
         elif data["loop"]:
             style = {"color": "tab:blue", "linewidth": 2.0}
         elif data["two_way"]:
@@ -107,7 +107,7 @@ def draw_route_graph(graph: RouteGraph, out: str | os.PathLike[str], *, dpi: int
     ax.set_ylabel("y (m)")
     ax.set_title(
         f"{world.name}: transit loop {graph.loop_length_m:.2f} m, {world.direction}; "
-        "blue loop, green one-way, orange two-way, dashed unusable"
+        "blue loop, green one-way, orange two-way, red dashed unusable"
     )
     path = Path(out)
     if path.suffix.lower() != ".png":
