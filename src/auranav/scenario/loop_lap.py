@@ -173,7 +173,11 @@ def _schema_stack(rig: SimRig, course: LoopCourse, robot: str, config: SchemaCon
     # start once the first sensor messages are out (the driver publishes at its first tick)
     rig.bus.call_at(0.05, start)
     for schema in schemas:
-        rig.executor.add(schema.tick, rate_hz=1.0 / schema.period_s, name=f"{robot}/{schema.name}")
+
+        def tick(s: MotorSchema = schema) -> None:
+            s.tick()
+
+        rig.executor.add(tick, rate_hz=1.0 / schema.period_s, name=f"{robot}/{schema.name}")
 
 
 def run_laps(
@@ -233,13 +237,15 @@ def run_laps(
     else:
         raise InputError(f"controller must be 'schemas' or 'pid', got {controller!r}")
     target_m = laps * course.length_m
-    travelled = {"m": 0.0, "last": np.array([x, y])}
+    travelled_m = 0.0
+    last = np.array([x, y])
 
     def done() -> bool:
+        nonlocal travelled_m, last
         here = rig.sim.true_pose[0, :2]
-        travelled["m"] += float(np.linalg.norm(here - travelled["last"]))
-        travelled["last"] = here
-        return travelled["m"] >= target_m
+        travelled_m += float(np.linalg.norm(here - last))
+        last = here
+        return travelled_m >= target_m
 
     limit = 2.0 * target_m / speed_mps + 5.0
     timing = rig.run(done, time_limit_s=limit, check_period_s=0.05)

@@ -199,7 +199,8 @@ def polyline_distance(points: Points, polyline: Points) -> FloatArray:
     if pts.shape[0] == 0:
         return np.zeros(0)
     if line.shape[0] == 1:
-        return np.linalg.norm(pts - line[0], axis=1)
+        single: FloatArray = np.asarray(np.linalg.norm(pts - line[0], axis=1), dtype=np.float64)
+        return single
     # candidates: segments next to the k nearest vertices; exact on a densely sampled curve,
     # checked against every segment when the polyline is short
     m = line.shape[0]
@@ -219,7 +220,7 @@ def polyline_distance(points: Points, polyline: Points) -> FloatArray:
     t = np.clip(t, 0.0, 1.0)
     closest = a + t[..., None] * ab
     d = np.linalg.norm(pts[:, None, :] - closest, axis=2)
-    out: FloatArray = d.min(axis=1)
+    out: FloatArray = np.asarray(d.min(axis=1), dtype=np.float64)
     return out
 
 

@@ -127,7 +127,7 @@ def _gif_palette() -> Any:
     colours = [(g, g, g) for g in np.linspace(0, 255, 128).astype(int).tolist()]
     colours += list(ROBOT_COLOURS) + list(SCHEMA_COLOURS.values()) + [OTHER_COLOUR, _TEXT]
     # lighter robot tints for anti-aliased edges
-    colours += [tuple((np.array(c) + 255) // 2) for c in ROBOT_COLOURS]  # type: ignore[misc]
+    colours += [tuple((np.array(c) + 255) // 2) for c in ROBOT_COLOURS]
     flat = [v for c in colours for v in c]
     flat += [0] * (768 - len(flat))
     palette = PILImage.new("P", (1, 1))
@@ -236,7 +236,7 @@ class RunVideo:
         if crop.size == 0:
             raise InputError(f"video box {self.box_m} does not overlap the map")
         small = cv2.resize(crop, self.size_px, interpolation=cv2.INTER_AREA)
-        rgb: NDArray[np.uint8] = cv2.cvtColor(small, cv2.COLOR_GRAY2RGB)
+        rgb = np.asarray(cv2.cvtColor(small, cv2.COLOR_GRAY2RGB), dtype=np.uint8)
         return rgb
 
     # --- frames -----------------------------------------------------------------------------
