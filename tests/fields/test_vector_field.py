@@ -59,3 +59,20 @@ def test_bad_shapes_are_refused():
         VectorField(np.zeros((2, 2, 2)), np.zeros((3, 2), bool), GridFrame(2, 2, 1.0))
     with pytest.raises(InputError, match="empty field"):
         VectorField(np.zeros((2, 2, 2)), np.zeros((2, 2), bool), GridFrame(2, 2, 1.0)).cropped()
+
+
+def test_single_point_fast_path_matches_the_vectorised_path() -> None:
+    from auranav.fields.grid_frame import GridFrame
+    from auranav.fields.vector_field import VectorField
+
+    rng = np.random.default_rng(7)
+    vectors = rng.normal(size=(12, 9, 2)).astype(np.float32)
+    mask = rng.random((12, 9)) > 0.3
+    vectors[~mask] = 0.0
+    field = VectorField(vectors, mask, GridFrame(12, 9, 0.01, (0.2, -0.1)))
+    points = rng.uniform([0.18, -0.12], [0.31, 0.03], size=(400, 2))
+    for method in ("bilinear", "nearest"):
+        many = field.at(points, method=method)
+        one = np.array([field.at(p, method=method) for p in points])
+        assert np.allclose(many, one, atol=1e-6), method
+        assert np.any(np.abs(one) > 0)

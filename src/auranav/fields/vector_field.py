@@ -8,6 +8,7 @@ like the full frame it came from.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Literal
 
@@ -117,6 +118,10 @@ class VectorField:
         if method not in ("bilinear", "nearest"):
             raise InputError(f"method must be 'bilinear' or 'nearest', got {method!r}")
         p, single = self._points(points)
+        if single:
+            # One point per call is what a control loop asks for: plain floats beat the
+            # vectorised path (numpy's per-call overhead) by an order of magnitude.
+            return self._at_one(float(p[0, 0]), float(p[0, 1]), method)
         r, c, inside = self._nearest_cells(p)
         out = np.zeros((p.shape[0], 2), dtype=np.float64)
         if method == "nearest":
@@ -147,6 +152,48 @@ class VectorField:
             # The nearest cell is inside the mask, so its weight is >= 1/4 and wsum > 0.
             out[inside] = acc / np.maximum(wsum, 1e-12)[:, None]
         return out[0] if single else out
+
+    def _at_one(self, x: float, y: float, method: str) -> NDArray[np.float64]:
+        """Sample one world point; the same rules as the vectorised path of :meth:`at`."""
+        frame = self.frame
+        res = frame.resolution_m
+        h, w = frame.height, frame.width
+        col = (x - frame.origin_m[0]) / res - 0.5
+        row = h - 0.5 - (y - frame.origin_m[1]) / res
+        out = np.zeros(2, dtype=np.float64)
+        if not (-0.5 <= row < h - 0.5 and -0.5 <= col < w - 0.5):
+            return out
+        rn = min(max(round(row), 0), h - 1)
+        cn = min(max(round(col), 0), w - 1)
+        mask = self.mask
+        if not mask[rn, cn]:
+            return out
+        vectors = self.vectors
+        if method == "nearest":
+            out[:] = vectors[rn, cn]
+            return out
+        r0 = math.floor(row)
+        c0 = math.floor(col)
+        fr = row - r0
+        fc = col - c0
+        ax = ay = wsum = 0.0
+        for rr, cc, wt in (
+            (r0, c0, (1 - fr) * (1 - fc)),
+            (r0, c0 + 1, (1 - fr) * fc),
+            (r0 + 1, c0, fr * (1 - fc)),
+            (r0 + 1, c0 + 1, fr * fc),
+        ):
+            if wt > 0.0 and 0 <= rr < h and 0 <= cc < w and mask[rr, cc]:
+                vx, vy = vectors[rr, cc]
+                ax += wt * float(vx)
+                ay += wt * float(vy)
+                wsum += wt
+        if wsum <= 0.0:  # exactly on the nearest centre with zero weight elsewhere
+            out[:] = vectors[rn, cn]
+            return out
+        out[0] = ax / wsum
+        out[1] = ay / wsum
+        return out
 
     def cropped(self, margin_px: int = 1) -> VectorField:
         """Return the field cut to the bounding box of its mask plus a margin.
