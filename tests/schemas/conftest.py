@@ -93,7 +93,6 @@ def rig() -> Rig:
 # gateway tag 2 at x = 0.25, descent fork tag 3 at x = 0.43, a line tag 9 at (0.55, 0.2); the
 # descent bends down at x = 0.5 to station B (tag 4) at (0.5, 0.06). Legs overlap by at least
 # 0.15 m past their end tags (an RFID tag reads 0.10 m early).
-TAG_POSITIONS_M = {1: (0.05, 0.2), 2: (0.25, 0.2), 3: (0.43, 0.2), 9: (0.55, 0.2), 4: (0.5, 0.06)}
 
 TAGS = [
     TagInfo(1, TagRole.STATION, "A"),

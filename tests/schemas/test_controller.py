@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from schema_rig import TAG_POSITIONS_M
 
 from auranav.bus import topics
 from auranav.bus.executor import Executor
@@ -25,7 +26,6 @@ from auranav.schemas.messages import LegGoal, SchemaFeedback, SchemaResult
 from auranav.schemas.ring_response import ring_ticks_at
 from auranav.schemas.status import Status
 from auranav.services.beacon import Waypoint
-from conftest import TAG_POSITIONS_M
 
 ROBOT = "amiro1"
 RING_YAW_DEG = (157.5, 112.5, 67.5, 22.5, -22.5, -67.5, -112.5, -157.5)
