@@ -48,6 +48,7 @@ from auranav.fields.path_shape import (
     PathShape,
     PathTopologyError,
     analyse_path,
+    project_rim,
     project_to_centre_line,
 )
 from auranav.fields.vector_field import VectorField
@@ -215,9 +216,9 @@ def dye_contours(
         The corridor leaves no contour on one side (a loop too small for the corridor).
     """
     r0, c0, h, w = window
-    proj = project_to_centre_line(shape, window, corridor_px + 3.0)
+    # Only the corridor's rim needs exact distances (and the outline its side of the path).
+    corridor, proj = project_rim(shape, window, corridor_px + 3.0, inside_px=corridor_px)
     lr, lc = proj.rows - r0, proj.cols - c0
-    corridor = np.zeros((h, w), dtype=bool)
     inside = proj.distance_px <= corridor_px
     corridor[lr[inside], lc[inside]] = True
     outline = ndi.binary_dilation(corridor, structure=np.ones((3, 3), bool)) & ~corridor

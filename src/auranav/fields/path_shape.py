@@ -415,10 +415,162 @@ class CentreProjection:
         return np.asarray(tx * ey - ty * ex)
 
 
+_CHAMFER_SLACK = 1.025
+"""Bound on the relative error of OpenCV's 5x5 chamfer distance (measured under 2 %)."""
+
+
+@dataclass(frozen=True)
+class _Segments:
+    """The centre polyline of a window as segment arrays (local pixel coordinates)."""
+
+    closed: bool
+    start_r: NDArray[np.float64]
+    start_c: NDArray[np.float64]
+    step_r: NDArray[np.float64]
+    step_c: NDArray[np.float64]
+    inv_length2: NDArray[np.float64]
+
+    @property
+    def count(self) -> int:
+        return int(self.start_r.size)
+
+    @property
+    def last(self) -> int:
+        """Index of the last segment (an open path has one segment fewer than points)."""
+        return self.count - 1 if self.closed else self.count - 2
+
+    def wrap(self, i: NDArray[np.intp]) -> NDArray[np.intp]:
+        """Segment indices moved back into range (round a loop, clamped on an open path)."""
+        return np.asarray(i % self.count if self.closed else np.clip(i, 0, self.last))
+
+    def foot(
+        self, qr: NDArray[np.float64], qc: NDArray[np.float64], i: NDArray[np.intp]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
+        """Squared distance from queries to segments ``i``, foot parameter, past an end."""
+        sr = self.start_r[i]
+        sc = self.start_c[i]
+        dr = self.step_r[i]
+        dc = self.step_c[i]
+        ur = qr - sr
+        uc = qc - sc
+        t_raw = (ur * dr + uc * dc) * self.inv_length2[i]
+        t = np.clip(t_raw, 0.0, 1.0)
+        ur -= t * dr
+        uc -= t * dc
+        if self.closed:
+            past = np.zeros(t.shape, dtype=bool)
+        else:
+            past = ((i == 0) & (t_raw < 0.0)) | ((i == self.last) & (t_raw > 1.0))
+        return ur * ur + uc * uc, t, past
+
+
+def _walk(
+    segments: _Segments, qr: NDArray[np.float64], qc: NDArray[np.float64], seg: NDArray[np.intp]
+) -> NDArray[np.intp]:
+    """Newton-like walk (float32) from ``seg`` to the segment holding each query's foot.
+
+    The step is a Newton step of the foot's arc position: the projection parameter on the
+    current segment divided by ``1 - k h`` (``k`` the curvature per segment, ``h`` the signed
+    offset along the normal; without this the walk crawls on the inside of a bend), floored and
+    capped; the cap halves whenever the walk turns round (past a convex corner it would jump to
+    and fro), and a walk that turns round at cap 1 stops (its foot is the vertex between).
+    """
+    n = segments.count
+    closed = segments.closed
+    sr = segments.start_r.astype(np.float32)
+    sc = segments.start_c.astype(np.float32)
+    er = (segments.step_r * segments.inv_length2).astype(np.float32)
+    ec = (segments.step_c * segments.inv_length2).astype(np.float32)
+    # k h = turn * ((q - a) x d) / |d|^2 with the turn from segment i to i + 1, in radians.
+    tr, tc = segments.step_r, segments.step_c
+    if closed:
+        tr_next, tc_next = np.roll(tr, -1), np.roll(tc, -1)
+    else:
+        tr_next, tc_next = np.append(tr[1:], tr[-1]), np.append(tc[1:], tc[-1])
+    turn = np.arctan2(tr * tc_next - tc * tr_next, tr * tr_next + tc * tc_next)
+    kr = (-segments.step_c * segments.inv_length2 * turn).astype(np.float32)
+    kc = (segments.step_r * segments.inv_length2 * turn).astype(np.float32)
+    qr32 = qr.astype(np.float32)
+    qc32 = qc.astype(np.float32)
+    seg = seg.astype(np.int32)
+
+    def parameter(i: NDArray[np.integer], k: NDArray[np.intp] | slice) -> NDArray[np.int32]:
+        ur = qr32[k] - sr[i]
+        uc = qc32[k] - sc[i]
+        t = ur * er[i] + uc * ec[i]
+        # 1 - k h; past the centre of curvature (<= 0.1) the plain parameter is used.
+        slope = 1.0 - (ur * kr[i] + uc * kc[i])
+        slope = np.where(slope > 0.1, slope, np.float32(1.0))
+        # The Newton step, but at least one segment towards the foot when it is off this one.
+        newton = np.floor(t / slope)
+        step = np.where(
+            t < 0.0, np.minimum(newton, -1.0), np.where(t >= 1.0, np.maximum(newton, 1.0), 0.0)
+        )
+        return np.asarray(step.astype(np.int32))
+
+    # First step for everyone on whole arrays (no gathers of the queries).
+    raw = parameter(seg, slice(None))
+    step = np.clip(raw, -32, 32)
+    new = seg + step
+    new = new % n if closed else np.clip(new, 0, segments.last)
+    active = np.flatnonzero(new != seg)
+    seg = new
+    previous = np.sign(step)
+    cap = np.full(seg.size, 32, dtype=np.int32)
+    for _ in range(64):
+        if active.size == 0:
+            break
+        i = seg[active]
+        raw = parameter(i, active)
+        prev = previous[active]
+        turned = (raw * prev) < 0
+        c = np.where(turned, np.maximum(cap[active] // 2, 1), cap[active])
+        step = np.clip(raw, -c, c)
+        new = i + step
+        new = new % n if closed else np.clip(new, 0, segments.last)
+        moved = new != i
+        stuck = turned & (c == 1)
+        seg[active] = new
+        cap[active] = c
+        previous[active] = np.sign(step)
+        active = active[moved & ~stuck]
+    return seg.astype(np.intp)
+
+
+def _descend(
+    segments: _Segments, qr: NDArray[np.float64], qc: NDArray[np.float64], start: NDArray[np.intp]
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_], NDArray[np.intp]]:
+    """Local minimum of the distance over the segments, both ways from ``start``.
+
+    Returns the squared distance, the foot parameter on the segment, whether the foot is past
+    an open path's end, and the segment.
+    """
+    best_d2, best_t, beyond = segments.foot(qr, qc, start)
+    best_seg = start.copy()
+    for direction in (-1, 1):
+        active = np.arange(start.size)
+        current = start
+        for _ in range(segments.count):
+            i = segments.wrap(current + direction)
+            d2, t, past = segments.foot(qr[active], qc[active], i)
+            better = d2 < best_d2[active] - 1e-12
+            active = active[better]
+            if active.size == 0:
+                break
+            current = i[better]
+            best_d2[active] = d2[better]
+            best_t[active] = t[better]
+            beyond[active] = past[better]
+            best_seg[active] = current
+    return best_d2, best_t, beyond, best_seg
+
+
 def project_to_centre_line(
     shape: PathShape, window: tuple[int, int, int, int], max_distance_px: float
 ) -> CentreProjection:
     """Find the nearest centre-line point of every pixel of a window near the path.
+
+    See :func:`project_rim` for the algorithm.
 
     Parameters
     ----------
@@ -434,82 +586,150 @@ def project_to_centre_line(
     CentreProjection
         The pixels within ``max_distance_px`` of the centre line, with their foot points.
     """
+    return project_rim(shape, window, max_distance_px, inside_px=0.0)[1]
+
+
+def project_rim(
+    shape: PathShape,
+    window: tuple[int, int, int, int],
+    max_distance_px: float,
+    *,
+    inside_px: float,
+) -> tuple[BoolGrid, CentreProjection]:
+    """Find the pixels certainly within ``inside_px`` and project the others near the path.
+
+    A distance transform with nearest-feature labels (OpenCV, O(pixels)) against the centre
+    points rounded to pixels gives every pixel a point next to its answer; a vectorised walk
+    along the evenly spaced polyline (step = the projection on the current segment, halved
+    whenever it turns round) reaches the segment holding the foot; a descent over the
+    neighbouring segments makes it the exact nearest point. Near the medial axis (inside a sharp
+    bend) a pixel may have settled on the wrong branch of the curve: pixels whose neighbours
+    chose a distant segment try that one too, until nothing improves.
+
+    Parameters
+    ----------
+    shape : PathShape
+        The analysed path.
+    window : tuple of int
+        ``(row0, col0, height, width)`` of the window in the analysed image.
+    max_distance_px : float
+        Only pixels at most this far from the centre line (in pixels) are projected.
+    inside_px : float
+        Pixels that are certainly within this distance of the centre line (by a bound from
+        the distance transform) are only marked, not projected; 0 projects every pixel.
+
+    Returns
+    -------
+    inside : (h, w) bool array
+        The window's pixels certainly within ``inside_px`` of the centre line (not projected).
+    CentreProjection
+        The other pixels within ``max_distance_px`` of the centre line, with their foot points.
+    """
     r0, c0, h, w = window
-    p = shape.centre_px
+    p = shape.centre_px - np.array([r0, c0], dtype=np.float64)
     n = p.shape[0]
-    index = np.full((h, w), -1, dtype=np.int64)
-    pr = np.rint(p[:, 0]).astype(np.intp) - r0
-    pc = np.rint(p[:, 1]).astype(np.intp) - c0
-    ok = (pr >= 0) & (pr < h) & (pc >= 0) & (pc < w)
-    index[pr[ok], pc[ok]] = np.flatnonzero(ok)
-    dist, (ir, ic) = ndi.distance_transform_edt(index < 0, return_indices=True)
-    rows, cols = np.nonzero(dist <= max_distance_px + 1.0)
-    seg = index[ir[rows, cols], ic[rows, cols]]
-
-    nxt = np.roll(p, -1, axis=0) if shape.closed else np.vstack([p[1:], p[-1:]])
-    d = nxt - p
+    closed = shape.closed
+    d = (np.roll(p, -1, axis=0) if closed else np.vstack([p[1:], p[-1:]])) - p
     inv_length2 = 1.0 / np.maximum((d**2).sum(axis=1), 1e-12)
-    last = n - 1 if shape.closed else n - 2
-    if not shape.closed:
-        seg = np.minimum(seg, last)
-    qr = (rows + r0).astype(np.float64)
-    qc = (cols + c0).astype(np.float64)
+    segments = _Segments(
+        closed,
+        np.ascontiguousarray(p[:, 0]),
+        np.ascontiguousarray(p[:, 1]),
+        np.ascontiguousarray(d[:, 0]),
+        np.ascontiguousarray(d[:, 1]),
+        inv_length2,
+    )
 
-    def along(k: NDArray[np.intp], i: NDArray[np.intp]) -> NDArray[np.float64]:
-        """Projection parameter of query pixels ``k`` on segments ``i`` (0..1 on the segment)."""
-        return np.asarray(
-            ((qr[k] - p[i, 0]) * d[i, 0] + (qc[k] - p[i, 1]) * d[i, 1]) * inv_length2[i]
-        )
+    pr = np.rint(p[:, 0]).astype(np.intp)
+    pc = np.rint(p[:, 1]).astype(np.intp)
+    ok = (pr >= 0) & (pr < h) & (pc >= 0) & (pc < w)
+    seeds = np.ones((h, w), dtype=np.uint8)
+    seeds[pr[ok], pc[ok]] = 0
+    vertex = np.empty(h * w, dtype=np.int32)
+    vertex[pr[ok] * w + pc[ok]] = np.flatnonzero(ok)
+    chamfer, labels = cv2.distanceTransformWithLabels(
+        seeds, cv2.DIST_L2, 5, labelType=cv2.DIST_LABEL_PIXEL
+    )
+    # OpenCV numbers the seed pixels 1, 2, ... in raster order.
+    label_vertex = vertex[np.flatnonzero(seeds.ravel() == 0)]
+    # A rounded centre point is at most 0.96 px (half a spacing plus half a diagonal) further
+    # than the foot; the chamfer distance is within _CHAMFER_SLACK of the Euclidean one.
+    # Conversely the foot is at most 0.71 px further than the rounded point.
+    reach = (max_distance_px + 1.0) * _CHAMFER_SLACK
+    surely = (inside_px - 0.75) / _CHAMFER_SLACK
+    inside = chamfer < surely
+    flat = np.flatnonzero((chamfer <= reach) & ~inside)
+    seg = label_vertex[labels.ravel()[flat] - 1].astype(np.intp)
+    seg = segments.wrap(seg)
+    qr_int, qc_int = np.divmod(flat, w)
+    qr = qr_int.astype(np.float64)
+    qc = qc_int.astype(np.float64)
 
-    # Newton-like walk along the evenly spaced polyline to the segment holding the foot point;
-    # the step cap halves whenever the walk turns round (at a corner it would jump to and fro).
-    active = np.arange(seg.size)
-    cap = np.full(seg.size, 32, dtype=np.intp)
-    previous = np.zeros(seg.size, dtype=np.intp)
-    for _ in range(40):
-        i = seg[active]
-        raw = np.floor(along(active, i)).astype(np.intp)
-        turned = (raw * previous[active]) < 0
-        cap[active] = np.where(turned, np.maximum(cap[active] // 2, 1), cap[active])
-        step = np.clip(raw, -cap[active], cap[active])
-        new = (i + step) % n if shape.closed else np.clip(i + step, 0, last)
-        moved = new != i
-        seg[active] = new
-        previous[active] = np.sign(step)
-        stuck = turned & (cap[active] == 1) & (np.abs(step) == 1)
-        active = active[moved & ~stuck]
-        if active.size == 0:
+    seg = _walk(segments, qr, qc, seg)
+    best_d2, best_t, beyond, best_seg = _descend(segments, qr, qc, seg)
+
+    # Medial axis: 4-neighbours whose segments are far apart along the curve.
+    seg_map = np.full((h + 2, w + 2), -1, dtype=np.int64)
+    seg_map[qr_int + 1, qc_int + 1] = best_seg
+    position = np.full((h + 2) * (w + 2), -1, dtype=np.intp)
+    position[(qr_int + 1) * (w + 2) + qc_int + 1] = np.arange(flat.size)
+    centre = seg_map[1:-1, 1:-1]
+    offsets = ((-1, 0), (1, 0), (0, -1), (0, 1))
+    targets = []
+    sources = []
+    for dr, dc in offsets:
+        other = seg_map[1 + dr : h + 1 + dr, 1 + dc : w + 1 + dc]
+        gap = np.abs(centre - other)
+        if closed:
+            gap = np.minimum(gap, n - gap)
+        far_r, far_c = np.nonzero((gap > 2) & (centre >= 0) & (other >= 0))
+        targets.append(position[(far_r + 1) * (w + 2) + far_c + 1])
+        sources.append(position[(far_r + 1 + dr) * (w + 2) + far_c + 1 + dc])
+    k = np.concatenate(targets)
+    src = np.concatenate(sources)
+    for _ in range(h + w):
+        if k.size == 0:
             break
-    # The foot is on the segment found or a neighbour (a vertex between two segments).
-    everyone = np.arange(seg.size)
-    best_t = np.zeros(seg.size)
-    best_d2 = np.full(seg.size, np.inf)
-    best_seg = seg.copy()
-    beyond = np.zeros(seg.size, dtype=bool)
-    for shift in (-1, 0, 1):
-        i = (seg + shift) % n if shape.closed else np.clip(seg + shift, 0, last)
-        t_raw = along(everyone, i)
-        t = np.clip(t_raw, 0.0, 1.0)
-        fr = p[i, 0] + t * d[i, 0]
-        fc = p[i, 1] + t * d[i, 1]
-        d2 = (qr - fr) ** 2 + (qc - fc) ** 2
-        better = d2 < best_d2 - 1e-12
-        best_d2 = np.where(better, d2, best_d2)
-        best_t = np.where(better, t, best_t)
-        best_seg = np.where(better, i, best_seg)
-        if not shape.closed:
-            past = ((i == 0) & (t_raw < 0.0)) | ((i == last) & (t_raw > 1.0))
-            beyond = np.where(better, past, beyond)
-    seg = best_seg
-    foot = p[seg] + best_t[:, None] * d[seg]
+        start = _walk(segments, qr[k], qc[k], best_seg[src])
+        d2, t, past, sg = _descend(segments, qr[k], qc[k], start)
+        better = d2 < best_d2[k] - 1e-12
+        k, d2, t, past, sg = k[better], d2[better], t[better], past[better], sg[better]
+        # A pixel offered several better segments keeps the best one.
+        order = np.lexsort((d2, k))
+        k, d2, t, past, sg = k[order], d2[order], t[order], past[order], sg[order]
+        first = np.ones(k.size, dtype=bool)
+        first[1:] = k[1:] != k[:-1]
+        k = k[first]
+        best_d2[k] = d2[first]
+        best_t[k] = t[first]
+        beyond[k] = past[first]
+        best_seg[k] = sg[first]
+        # Offer the improved segments to the neighbours of the pixels that changed.
+        targets = []
+        sources = []
+        for dr, dc in offsets:
+            nb = position[(qr_int[k] + 1 + dr) * (w + 2) + qc_int[k] + 1 + dc]
+            keep_nb = nb >= 0
+            targets.append(nb[keep_nb])
+            sources.append(k[keep_nb])
+        k = np.concatenate(targets)
+        src = np.concatenate(sources)
+        gap = np.abs(best_seg[k] - best_seg[src])
+        if closed:
+            gap = np.minimum(gap, n - gap)
+        k, src = k[gap > 0], src[gap > 0]
+
     distance = np.sqrt(best_d2)
-    tangent = d[seg] * np.sqrt(inv_length2[seg])[:, None]
     keep = distance <= max_distance_px
-    return CentreProjection(
-        rows=(rows + r0)[keep],
-        cols=(cols + c0)[keep],
-        foot=foot[keep],
+    seg = best_seg[keep]
+    t = best_t[keep]
+    foot = np.stack([p[seg, 0] + t * d[seg, 0] + r0, p[seg, 1] + t * d[seg, 1] + c0], axis=1)
+    tangent = d[seg] * np.sqrt(inv_length2[seg])[:, None]
+    return inside, CentreProjection(
+        rows=(qr_int[keep] + r0).astype(np.intp),
+        cols=(qc_int[keep] + c0).astype(np.intp),
+        foot=foot,
         distance_px=distance[keep],
-        tangent=tangent[keep],
+        tangent=tangent,
         beyond_end=beyond[keep],
     )
