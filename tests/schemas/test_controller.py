@@ -23,7 +23,7 @@ from auranav.schemas.config import SchemaConfig
 from auranav.schemas.controller import SchemaController
 from auranav.schemas.ids import SchemaId
 from auranav.schemas.messages import LegGoal, SchemaFeedback, SchemaResult
-from auranav.schemas.ring_response import ring_ticks_at
+from auranav.amiro.ring_sensor import ring_ticks_at
 from auranav.schemas.status import Status
 from auranav.services.beacon import Waypoint
 

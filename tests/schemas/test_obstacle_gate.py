@@ -2,7 +2,7 @@ import pytest
 
 from auranav.schemas.config import SchemaConfig, WaitForObstacleConfig
 from auranav.schemas.obstacle_gate import ObstacleGate
-from auranav.schemas.ring_response import ring_ticks_at
+from auranav.amiro.ring_sensor import ring_ticks_at
 
 
 def ring(front=0.0, index=3):

@@ -8,7 +8,7 @@ from auranav.sim.config import NoiseConfig, SimConfig
 from auranav.sim.floor_map import TagPosition
 from auranav.sim.floor_response import FLOOR_BLACK_TICKS, FLOOR_WHITE_TICKS, floor_shape
 from auranav.sim.obstacles import BoxObstacle
-from auranav.sim.ring_response import RING_RANGE_M, ring_response_ticks
+from auranav.amiro.ring_sensor import RING_RANGE_M, ring_response_ticks
 from auranav.sim.robot_spec import RobotSpec
 from auranav.sim.simulator import AmiroSim
 

@@ -22,7 +22,7 @@ from enum import Enum
 from typing import Any
 
 from auranav.errors import InputError
-from auranav.schemas.ring_response import RING_MAX_TICKS, ring_ticks_at
+from auranav.amiro.ring_sensor import RING_MAX_TICKS, ring_ticks_at
 
 THESIS_ACTION_UNIT_MPS = 0.05
 """Speed of one dimensionless unit of the original's motor actions, in m/s."""

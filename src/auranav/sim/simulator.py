@@ -45,7 +45,7 @@ from auranav.sim.floor_response import FloorResponse, floor_shape
 from auranav.sim.floor_sampler import FloorSampler
 from auranav.sim.obstacles import Obstacle, ObstacleArrays
 from auranav.sim.ray_cast import ray_box_distance, ray_circle_distance, ray_rectangle_exit_distance
-from auranav.sim.ring_response import (
+from auranav.amiro.ring_sensor import (
     RING_ANGLE_FACTOR,
     RING_GAIN_TICKS_M2,
     RING_HALF_CONE_RAD,

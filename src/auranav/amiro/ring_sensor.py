@@ -7,6 +7,8 @@ axis, noise sd about 4.6 ticks, raw range 0..65535 (about 9.4k at 1 cm, 361 at 5
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -53,3 +55,44 @@ def ring_response_ticks(
         theta < RING_HALF_CONE_RAD, np.abs(np.cos(RING_ANGLE_FACTOR * theta)), 0.0
     )
     return np.clip(base * attenuation, 0.0, float(RING_MAX_TICKS))
+
+
+def ring_ticks_at(distance_m: float) -> float:
+    """Return the fitted reading for a surface straight ahead of a sensor (scalar form).
+
+    The schemas use it to turn a chosen distance into a threshold in ticks, once, when a
+    configuration is built.
+
+    Parameters
+    ----------
+    distance_m : float
+        Distance from the sensor to the surface, in metres; must be positive.
+
+    Returns
+    -------
+    float
+        Expected raw reading, in ticks, clipped to [0, 65535].
+    """
+    if not math.isfinite(distance_m) or distance_m <= 0:
+        raise ValueError(f"distance must be a positive number of metres, got {distance_m}")
+    return float(ring_response_ticks(distance_m))
+
+
+def ring_distance_at(ticks: float) -> float:
+    """Return the distance at which the fitted response gives ``ticks`` (inverse of the fit).
+
+    Parameters
+    ----------
+    ticks : float
+        A raw reading, in ticks; must be above ``-RING_OFFSET_TICKS``.
+
+    Returns
+    -------
+    float
+        Distance in metres.
+    """
+    if not math.isfinite(ticks) or ticks <= -RING_OFFSET_TICKS:
+        raise ValueError(
+            f"reading must be a finite number above {-RING_OFFSET_TICKS} ticks, got {ticks}"
+        )
+    return math.sqrt(RING_GAIN_TICKS_M2 / (ticks + RING_OFFSET_TICKS))
