@@ -131,6 +131,18 @@ def test_route_from_a_pose_on_the_line(aal_graph: RouteGraph) -> None:
         route(aal_graph, (2.5, 2.5), "Stock 1")
 
 
+def test_route_from_every_fork_tag_pose_reaches_every_station(aal_graph: RouteGraph) -> None:
+    # a fork's branches meet within millimetres of its tag: the nearest one alone (the Stock 2
+    # spur at 2001) must not decide, or a robot standing on the fork could go nowhere else
+    world = aal_graph.world
+    for tag in CCW_LOOP_TAGS:
+        x, y = world.tag(tag).position_m
+        for station in world.stations:
+            check_route(aal_graph, route(aal_graph, (x, y), station))
+    lap = route(aal_graph, (*world.tag(2001).position_m, 0.0), "Stock 1")
+    assert [leg.end_tag.id for leg in lap.legs][:2] == [101, 11]
+
+
 def test_clockwise_aal_reverses_every_fork(aal_world: World) -> None:
     world = make_world("aal-cw", aal_world.image, aal_world.frame, "cw", aal_world.tags)
     graph = build_route_graph(world)

@@ -35,6 +35,11 @@ from auranav.world.world import Tag, resolve_station
 
 POSE_SNAP_M = 0.05
 """A start pose farther than this from every usable line is an error."""
+POSE_TIE_M = 0.005
+"""Traversals this little farther from a start pose than the nearest one count as well: at a
+fork the branches' centre lines meet within a few millimetres of each other and of the tag."""
+POSE_HEADING_COS = 0.5
+"""With a heading, traversals within 60 deg of it count (a Y fork's branches share a tangent)."""
 SWITCH_REACH_M = 0.15
 """A leg switch uses the tag at the fork or the nearest one within this distance of it."""
 
@@ -357,10 +362,11 @@ def _snap_pose(graph: RouteGraph, pose: Sequence[float]) -> list[tuple[State, fl
             f"pose ({p[0]:g}, {p[1]:g}) m is {best:.3f} m from the nearest usable "
             f"line (at most {POSE_SNAP_M} m)"
         )
-    near = [f for f in found if f[0] <= best + 1e-6]
+    near = [f for f in found if f[0] <= best + POSE_TIE_M]
     if len(pose) == 3:
         heading = np.array([math.cos(float(pose[2])), math.sin(float(pose[2]))])
-        near = [max(near, key=lambda f: float(np.dot(f[3], heading)))]
+        aligned = [f for f in near if float(np.dot(f[3], heading)) >= POSE_HEADING_COS]
+        near = aligned or [max(near, key=lambda f: float(np.dot(f[3], heading)))]
     return [(s, arc) for _, s, arc, _ in near]
 
 
