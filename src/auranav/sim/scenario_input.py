@@ -40,6 +40,7 @@ from auranav.sim.obstacles import BoxObstacle, CylinderObstacle, Obstacle
 from auranav.sim.robot_spec import RobotSpec
 from auranav.sim.simulator import AmiroSim
 from auranav.sim.tracking_log import TrackingLog
+from auranav.world.world import normalise_station_name
 
 
 class ScenarioTag(Protocol):
@@ -256,27 +257,12 @@ def _check_keys(item: Any, allowed: set[str], where: str) -> Mapping[str, Any]:
     return item
 
 
-def normalise_station(name: str) -> str:
-    """Return a station name folded for matching: case, spaces, ``_`` and ``-`` alike.
-
-    Parameters
-    ----------
-    name : str
-        A station name as written.
-
-    Returns
-    -------
-    str
-    """
-    return " ".join(name.lower().replace("_", " ").replace("-", " ").split())
-
-
 def _robots(items: Any, world: ScenarioWorld, where: str) -> tuple[RobotSpec, ...]:
     if not isinstance(items, list) or not items:
         raise InputError(f"{where}: 'robots' must be a non-empty list, got {items!r}")
     tags = list(world.tags)
     by_id = {int(t.id): t for t in tags}
-    by_station = {normalise_station(t.station): t for t in tags if t.station}
+    by_station = {normalise_station_name(t.station): t for t in tags if t.station}
     robots = []
     for k, raw in enumerate(items):
         entry = f"{where}: robots[{k}]"
@@ -294,7 +280,7 @@ def _robots(items: Any, world: ScenarioWorld, where: str) -> tuple[RobotSpec, ..
             if isinstance(station, int) and not isinstance(station, bool):
                 tag = by_id.get(station)
             elif isinstance(station, str):
-                tag = by_station.get(normalise_station(station))
+                tag = by_station.get(normalise_station_name(station))
                 if tag is None and station.strip().isdigit():
                     tag = by_id.get(int(station))
             else:
