@@ -62,3 +62,22 @@ def test_diagram_export_holds_every_state_and_transition():
     assert 'navigate_to_descent -> navigate_to_descent [label="transit"]' in dot
     with pytest.raises(ValueError, match="got 'png'"):
         plan_diagram(AalPlan, "png")  # type: ignore[arg-type]
+
+
+def test_a_start_pose_between_tags_routes_from_where_the_robot_stands():
+    # --robots N puts robots on the loop between tags: a start mark routes from the pose
+    from auranav.planning.world_topology import WorldTopology
+    from auranav.world.route_graph import build_route_graph
+    from auranav.world.world import load_world
+
+    topology = WorldTopology(build_route_graph(load_world("aal")))
+    paths = PathSequencer(topology)
+    mark = topology.add_start_pose(2.0, 1.966, 0.0)  # bottom edge, between 2002 and 101
+    assert mark < 0 and topology.tags[mark].role is TagRole.LINE
+    plan = paths.plan(mark, paths.resolve("Stock 1"))
+    assert plan.describe().startswith(f"{mark} -TRANSIT-> 101 -TRANSIT-> 11")
+    assert plan.legs[-1].kind == "DESCEND" and plan.legs[-1].end_tag == 1000
+    beacon = Beacon(topology)  # the beacon answers the same route from the mark
+    answer = beacon.waypoint(mark, 1000, None, 101)
+    assert answer.reached and answer.next_leg_key == plan.legs[1].key
+    assert topology.add_start_pose(4.0, 3.045, 3.14159) == mark - 1

@@ -5,6 +5,9 @@ The beacon, the path sequencer and the plan sequencer share it.
 Routes come from :func:`auranav.world.routes.route` and are cached per ``(start, target)``
 (the beacon asks at every tag read). A route may start at a station or at any other tag on the
 line (a re-plan from the last waypoint passed): it is then routed from the tag's position.
+A robot that starts on the line between tags (``--robots N`` beyond the stations) gets a
+*start mark* (:meth:`WorldTopology.add_start_pose`): a negative id no RFID tag carries, routed
+from the robot's pose and heading, so its first leg starts where it stands.
 """
 
 from __future__ import annotations
@@ -32,6 +35,7 @@ class WorldTopology:
         self.graph = graph
         self.params = params or RouteParams()
         self._routes: dict[tuple[int, int], tuple[SimpleLeg, ...]] = {}
+        self._poses: dict[int, tuple[float, float, float]] = {}
         forks: dict[int, str] = {}
         for station in graph.world.stations:
             assert station.station is not None
@@ -55,6 +59,26 @@ class WorldTopology:
         """The tag table by id."""
         return self._tags
 
+    def add_start_pose(self, x_m: float, y_m: float, heading_rad: float) -> int:
+        """Register a start pose on the line as a start mark; return its (negative) id.
+
+        Parameters
+        ----------
+        x_m, y_m : float
+            Position on the line, world metres.
+        heading_rad : float
+            Heading (picks the travel direction of the line there).
+
+        Returns
+        -------
+        int
+            The mark's id, usable as a start tag of :meth:`legs` (never as a target).
+        """
+        mark = -1 - len(self._poses)
+        self._poses[mark] = (float(x_m), float(y_m), float(heading_rad))
+        self._tags[mark] = TagInfo(mark, TagRole.LINE, "")
+        return mark
+
     def legs(self, start_tag: int, target_tag: int) -> Sequence[LegView]:
         """Return the legs from tag ``start_tag`` to station ``target_tag`` (() if none).
 
@@ -76,9 +100,21 @@ class WorldTopology:
 
     def _route(self, start_tag: int, target_tag: int) -> tuple[SimpleLeg, ...]:
         world = self.graph.world
+        pose = self._poses.get(start_tag)
         try:
-            start = world.tag(start_tag)
             goal = world.tag(target_tag)
+            if pose is not None:
+                found = route(self.graph, pose, goal, self.params)
+                return tuple(
+                    SimpleLeg(
+                        leg.kind.name,
+                        leg.start_tag.id if leg.start_tag is not None else start_tag,
+                        leg.end_tag.id,
+                        str(leg.key),
+                    )
+                    for leg in found.legs
+                )
+            start = world.tag(start_tag)
             found = route(
                 self.graph, start if start.station else start.position_m, goal, self.params
             )
