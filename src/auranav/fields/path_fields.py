@@ -241,13 +241,36 @@ def dye_contours(
     return corridor, blue, red
 
 
+def _nearest_offsets(
+    features: BoolGrid, where: BoolGrid, method: Literal["edt", "brute"]
+) -> tuple[NDArray[np.int32], NDArray[np.int32]]:
+    """Row and column offsets from each pixel to its nearest feature pixel (valid on ``where``)."""
+    h, w = features.shape
+    if method == "edt":
+        if not features.any():
+            raise InputError("no feature pixel to measure distances to")
+        indices = ndi.distance_transform_edt(~features, return_distances=False, return_indices=True)
+        off_r = indices[0].astype(np.int32, copy=False)
+        off_c = indices[1].astype(np.int32, copy=False)
+        off_r -= np.arange(h, dtype=np.int32)[:, None]
+        off_c -= np.arange(w, dtype=np.int32)[None, :]
+        return off_r, off_c
+    q = np.argwhere(where)
+    near = nearest_feature(features, q, method=method)
+    off_r = np.zeros((h, w), dtype=np.int32)
+    off_c = np.zeros((h, w), dtype=np.int32)
+    off_r[q[:, 0], q[:, 1]] = near[:, 0] - q[:, 0]
+    off_c[q[:, 0], q[:, 1]] = near[:, 1] - q[:, 1]
+    return off_r, off_c
+
+
 def vortex_vectors(
     corridor: BoolGrid,
     blue: BoolGrid,
     red: BoolGrid,
     *,
     method: Literal["edt", "brute"] = "edt",
-) -> tuple[NDArray[np.float64], BoolGrid]:
+) -> tuple[NDArray[np.float32], BoolGrid]:
     """Return the unit vortex field of the two dyed contours on the corridor.
 
     Parameters
@@ -259,47 +282,54 @@ def vortex_vectors(
 
     Returns
     -------
-    vectors : (h, w, 2) float64 array
+    vectors : (h, w, 2) float32 array
         Unit world-frame (vx, vy) of ``rot90(-grad(P_att + P_rep))``; 0 where not valid.
     valid : (h, w) bool array
         Corridor pixels with a regular vector (the two contours pull in opposing directions).
     """
-    q = np.argwhere(corridor)
-    nb = nearest_feature(blue, q, method=method)
-    nr = nearest_feature(red, q, method=method)
-    # World-aligned pixel axes: X = col, Y = -row.
-    eb = np.stack([q[:, 1] - nb[:, 1], nb[:, 0] - q[:, 0]], axis=1).astype(np.float64)
-    er = np.stack([q[:, 1] - nr[:, 1], nr[:, 0] - q[:, 0]], axis=1).astype(np.float64)
-    db = np.hypot(eb[:, 0], eb[:, 1])
-    dr = np.hypot(er[:, 0], er[:, 1])
-    # -grad P = u_red / d_red^2 - u_blue / d_blue^2, with u = e / d.
-    n = er / dr[:, None] ** 3 - eb / db[:, None] ** 3
-    v = np.stack([-n[:, 1], n[:, 0]], axis=1)  # rotate by +90 degrees
-    norm = np.hypot(v[:, 0], v[:, 1])
-    opposing = (eb * er).sum(axis=1) <= 0.0
-    ok = opposing & (norm > 0)
-    vectors = np.zeros(corridor.shape + (2,), dtype=np.float64)
-    valid = np.zeros(corridor.shape, dtype=bool)
-    rows, cols = q[ok, 0], q[ok, 1]
-    vectors[rows, cols] = v[ok] / norm[ok, None]
-    valid[rows, cols] = True
+    # Offsets e = pixel - nearest dyed pixel, world-aligned (X = col, Y = -row): with the
+    # offset o = nearest - pixel in (row, col), e = (-o_col, o_row).
+    br, bc = _nearest_offsets(blue, corridor, method)
+    rr, rc = _nearest_offsets(red, corridor, method)
+    opposing = (bc * rc + br * rr) <= 0
+    # Squared distances; a dyed pixel itself (0, never in the corridor) gets 1 to stay finite.
+    db2 = np.maximum(br * br + bc * bc, 1).astype(np.float32)
+    dr2 = np.maximum(rr * rr + rc * rc, 1).astype(np.float32)
+    ib = 1.0 / (db2 * np.sqrt(db2))  # 1 / d^3
+    ir = 1.0 / (dr2 * np.sqrt(dr2))
+    # -grad P = u_red / d_red^2 - u_blue / d_blue^2 = e_red / d_red^3 - e_blue / d_blue^3;
+    # rotated by +90 degrees: v = (-n_y, n_x).
+    vectors = np.empty(corridor.shape + (2,), dtype=np.float32)
+    np.subtract(ib * br, ir * rr, out=vectors[..., 0])  # -n_y
+    np.subtract(ib * bc, ir * rc, out=vectors[..., 1])  # n_x
+    norm = np.hypot(vectors[..., 0], vectors[..., 1])
+    valid = corridor & opposing & (norm > 0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        scale = np.where(valid, 1.0 / norm, np.float32(0.0)).astype(np.float32)
+    vectors *= scale[..., None]
     return vectors, valid
 
 
 def _smooth_unit(
-    vectors: NDArray[np.float64], valid: BoolGrid, sigma_px: float
-) -> tuple[NDArray[np.float64], BoolGrid]:
-    """Gaussian normalised convolution of a unit field over its valid pixels; unit result."""
-    weight = valid.astype(np.float32)
+    vectors: NDArray[np.float32], valid: BoolGrid, sigma_px: float
+) -> tuple[NDArray[np.float32], BoolGrid]:
+    """Gaussian normalised convolution of a unit field over its valid pixels; unit result.
+
+    ``vectors`` is 0 off ``valid``, so the blur of the field is the weighted sum over the valid
+    pixels; its direction is that of the normalised convolution (the weight sum is a positive
+    factor), and the result is rescaled to unit length.
+    """
     ksize = 2 * int(np.ceil(3.0 * sigma_px)) + 1
-    stacked = np.dstack([vectors[..., 0] * weight, vectors[..., 1] * weight]).astype(np.float32)
-    blur = cv2.GaussianBlur(stacked, (ksize, ksize), sigma_px, borderType=cv2.BORDER_CONSTANT)
-    v = blur.astype(np.float64)
-    norm = np.hypot(v[..., 0], v[..., 1])
+    blur: NDArray[np.float32] = np.asarray(
+        cv2.GaussianBlur(vectors, (ksize, ksize), sigma_px, borderType=cv2.BORDER_CONSTANT),
+        dtype=np.float32,
+    )
+    norm = np.hypot(blur[..., 0], blur[..., 1])
     ok = valid & (norm > 1e-6)
-    out = np.zeros_like(vectors)
-    out[ok] = v[ok] / norm[ok, None]
-    return out, ok
+    with np.errstate(divide="ignore", invalid="ignore"):
+        scale = np.where(ok, 1.0 / norm, np.float32(0.0)).astype(np.float32)
+    blur *= scale[..., None]
+    return blur, ok
 
 
 def _analysed(
@@ -316,13 +346,14 @@ def _analysed(
 def _full_field(
     frame: GridFrame,
     window: tuple[int, int, int, int],
-    vectors: NDArray[np.float64],
+    vectors: NDArray[np.floating],
     mask: BoolGrid,
 ) -> VectorField:
+    """Place a window's field (``vectors`` already 0 off ``mask``) into the full frame."""
     r0, c0, h, w = window
     full = np.zeros(frame.shape + (2,), dtype=np.float32)
     full_mask = np.zeros(frame.shape, dtype=bool)
-    full[r0 : r0 + h, c0 : c0 + w][mask] = vectors[mask]
+    full[r0 : r0 + h, c0 : c0 + w] = vectors
     full_mask[r0 : r0 + h, c0 : c0 + w] = mask
     return VectorField(vectors=full, mask=full_mask, frame=frame)
 
@@ -399,7 +430,8 @@ def along_path_field(
     if smooth_m:
         sigma_px = _check_positive("smooth_m", smooth_m) / res
         vectors, valid = _smooth_unit(vectors, valid, sigma_px)
-    return _full_field(shape.frame, window, vectors * length, valid)
+    vectors *= np.float32(length)
+    return _full_field(shape.frame, window, vectors, valid)
 
 
 def toward_path_field(
@@ -458,17 +490,18 @@ def toward_path_field(
     band_px = band / res
     window = _window(shape, band_px + 1.0)
     proj: CentreProjection = project_to_centre_line(shape, window, band_px)
-    r0, c0, h, w = window
-    mask = np.zeros((h, w), dtype=bool)
-    vectors = np.zeros((h, w, 2), dtype=np.float64)
     d = proj.distance_px
-    to_foot = np.stack([proj.foot[:, 1] - proj.cols, proj.rows - proj.foot[:, 0]], axis=1)
-    unit = to_foot / np.maximum(d, 1e-12)[:, None]
     if profile == "constant":
         size = np.where(d > 1e-9, length, 0.0)
     else:
-        size = length * np.minimum(1.0, d * res / ramp)
-    lr, lc = proj.rows - r0, proj.cols - c0
-    mask[lr, lc] = True
-    vectors[lr, lc] = unit * size[:, None]
-    return _full_field(shape.frame, window, vectors, mask)
+        size = length * np.minimum(1.0, d * (res / ramp))
+    scale = size / np.maximum(d, 1e-12)
+    frame = shape.frame
+    full = np.zeros(frame.shape + (2,), dtype=np.float32)
+    full_mask = np.zeros(frame.shape, dtype=bool)
+    flat = proj.rows * frame.width + proj.cols
+    pairs = full.reshape(-1, 2)
+    pairs[flat, 0] = (proj.foot[:, 1] - proj.cols) * scale
+    pairs[flat, 1] = (proj.rows - proj.foot[:, 0]) * scale
+    full_mask.ravel()[flat] = True
+    return VectorField(vectors=full, mask=full_mask, frame=frame)
