@@ -3,9 +3,13 @@
 One in-process bus on a SimClock, one executor, in tick order: the simulator and its bus
 driver (100 Hz), a beacon and a field server (leg fields computed once per key), per robot a
 schema controller (the five motor schemas at their preset rates) and a plan sequencer
-(10 Hz), the mission planner (10 Hz) holding every order, and the traffic manager when
-:mod:`auranav.planning` provides one. The run ends when every order has ended or at the
-scenario's time limit (orders still open then fail with that reason). A seed gives one run.
+(10 Hz), the mission planner (10 Hz) holding every order, and the fleet's traffic manager
+(``/traffic/permit``: one robot per two-way spur, merges yield to transit traffic). A robot that
+starts on the loop between tags is routed from its pose (a start mark of the topology). A robot
+left without orders on a spur or on a station another order needs parks on a free one-way side
+loop's station (:meth:`FleetRun.park_idle`, 1 Hz). The run ends when every scenario order has
+ended or at the scenario's time limit (orders still open then fail with that reason). A seed
+gives one run.
 
 Figures come from :mod:`auranav.scenario.metrics` on the noise-free tracking log; the leg being
 driven at each moment (for the cross-track error) is taken from the plan sequencers' state.
@@ -13,19 +17,19 @@ driven at each moment (for the cross-track error) is taken from the plan sequenc
 
 from __future__ import annotations
 
-import importlib
+import logging
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
-from auranav.planning.config import PlanningConfig
+from auranav.planning.config import PlanningConfig, TrafficConfig
 from auranav.planning.messages import OrderReport, OrderStatus
 from auranav.planning.mission_planner import MissionPlanner
 from auranav.planning.path_sequencer import PathSequencer
 from auranav.planning.plan_sequencer import PlanSequencer
+from auranav.planning.traffic import TrafficManager, serve_traffic, traffic_map_from_graph
+from auranav.planning.world_topology import WorldTopology
 from auranav.scenario.metrics import (
     LegInterval,
     LoopCoordinate,
@@ -37,13 +41,25 @@ from auranav.scenario.metrics import (
 from auranav.scenario.sim_rig import ProgressBar, SimRig
 from auranav.scenario.spec import Scenario
 from auranav.scenario.summary import OrderRecord, RunSummary
-from auranav.scenario.world_topology import LegFieldCache, WorldTopology
 from auranav.schemas.controller import SchemaController
 from auranav.services.beacon import Beacon, serve_beacon
-from auranav.services.field_server import FieldServer
+from auranav.services.field_server import FieldServer, LegFields
+from auranav.services.topology import TagRole
+from auranav.sim.robot_spec import RobotSpec
 from auranav.sim.tracking_log import TrackingLog
+from auranav.types import Points
 from auranav.viz.video import RunVideo
+from auranav.world.leg_fields import LegFieldCache
+from auranav.world.leg_key import LegKey
 from auranav.world.route_graph import build_route_graph, concatenate
+from auranav.world.routes import leg_polyline
+
+_log = logging.getLogger(__name__)
+
+START_ON_STATION_M = 0.02
+"""A robot starting this close to a station tag starts on that station."""
+PARK_CHECK_HZ = 1.0
+"""Rate at which robots without orders are checked for parking."""
 
 
 @dataclass
@@ -67,6 +83,8 @@ class FleetRun:
     planning : PlanningConfig or None
         Plan sequencer and mission planner settings; order time limits default to the
         scenario's time limit.
+    traffic : TrafficConfig or None
+        Traffic manager settings (default :class:`TrafficConfig`).
     """
 
     def __init__(
@@ -75,6 +93,7 @@ class FleetRun:
         *,
         tracking_log: TrackingLog | None = None,
         planning: PlanningConfig | None = None,
+        traffic: TrafficConfig | None = None,
     ) -> None:
         self.scenario = scenario
         world = scenario.world
@@ -90,13 +109,20 @@ class FleetRun:
         bus, executor = self.rig.bus, self.rig.executor
         self.graph = build_route_graph(world)
         self.topology = WorldTopology(self.graph)
-        self.fields = LegFieldCache(self.topology)
-        self.field_server = FieldServer(self.fields)
+        self.fields = LegFieldCache(self.graph)
+        self._served: dict[str, LegFields] = {}
+        self._polylines: dict[str, Points] = {}
+        self.field_server = FieldServer(self._leg_fields)
         serve_beacon(bus, Beacon(self.topology))
         self.path_sequencer = PathSequencer(self.topology)
         config = planning or PlanningConfig(time_limit_s=scenario.time_limit_s)
-        self.traffic = self._traffic_manager()
+        self.traffic = TrafficManager(
+            traffic_map_from_graph(self.graph), traffic or TrafficConfig(), bus.clock
+        )
+        self.traffic.attach(bus, [robot.name for robot in scenario.robots])
+        serve_traffic(bus, self.traffic)
         self.mission = MissionPlanner(self.path_sequencer, bus.clock, config)
+        self._starts = {robot.name: self._start_location(robot) for robot in scenario.robots}
         rng = np.random.default_rng(scenario.seed + 1)
         self.controllers: dict[str, SchemaController] = {}
         self.sequencers: dict[str, PlanSequencer] = {}
@@ -111,38 +137,67 @@ class FleetRun:
                 self.path_sequencer,
                 config,
                 np.random.default_rng(rng.integers(2**32)),
-                traffic=self.traffic is not None,
+                traffic=True,
             )
             sequencer.attach(bus)
             sequencer.add_to(executor)
             self.controllers[robot.name] = controller
             self.sequencers[robot.name] = sequencer
-            self.mission.add_robot(sequencer, self._start_tag(robot.x_m, robot.y_m))
+            self.mission.add_robot(sequencer, self._starts[robot.name])
             self._legs[robot.name] = _LegLog(robot.name)
         self.mission.add_to(executor)
         executor.add(self._watch_legs, rate_hz=50.0, name="leg-watch")
+        executor.add(self.park_idle, rate_hz=PARK_CHECK_HZ, name="parking")
         self.records: list[OrderRecord] = []
         self._reports: dict[int, OrderRecord] = {}
+        self._open: dict[int, OrderReport] = {}
+        self._parking: dict[str, int] = {}  # robot -> station tag it parks on (order running)
+        self.parked: dict[str, str] = {}
+        """Where each robot without orders stands, and why (for humans)."""
         self.mission.on_report.append(self._on_report)
 
     # --- wiring helpers -------------------------------------------------------------------------
 
-    def _traffic_manager(self) -> Any:
-        """Serve the planning layer's traffic manager if it exists (None otherwise)."""
-        try:
-            module = importlib.import_module("auranav.planning.traffic")
-        except ImportError:
-            return None
-        factory: Callable[..., Any] | None = getattr(module, "serve_for_run", None)
-        if factory is None:
-            return None
-        return factory(self.rig.bus, self.graph, self.topology, self.rig.executor)
+    def _leg_fields(self, key_text: str) -> LegFields:
+        """Serve a key from the world's leg-field cache (one object per key)."""
+        found = self._served.get(key_text)
+        if found is None:
+            fields = self.fields.get(key_text)
+            found = LegFields(fields.along, fields.toward, fields.key.band_m)
+            self._served[key_text] = found
+        return found
 
-    def _start_tag(self, x_m: float, y_m: float) -> int | None:
-        for tag in self.scenario.world.tags:
-            if math.hypot(tag.x_m - x_m, tag.y_m - y_m) < 0.02:
+    def polyline(self, key_text: str) -> Points:
+        """Return the centre line of a leg by its key text (overlaps included).
+
+        Parameters
+        ----------
+        key_text : str
+            ``str(LegKey)``, as the planners and the field server use it.
+
+        Returns
+        -------
+        (N, 2) float64 array
+            Metres, in travel direction.
+        """
+        found = self._polylines.get(key_text)
+        if found is None:
+            found = leg_polyline(self.graph, LegKey.parse(key_text))
+            self._polylines[key_text] = found
+        return found
+
+    def _station_tag(self, x_m: float, y_m: float) -> int | None:
+        for tag in self.scenario.world.stations:
+            if math.hypot(tag.x_m - x_m, tag.y_m - y_m) < START_ON_STATION_M:
                 return tag.id
         return None
+
+    def _start_location(self, robot: RobotSpec) -> int:
+        """Return a robot's start tag: its station, else a start mark at its pose."""
+        tag = self._station_tag(robot.x_m, robot.y_m)
+        if tag is not None:
+            return tag
+        return self.topology.add_start_pose(robot.x_m, robot.y_m, robot.heading_rad)
 
     def _watch_legs(self) -> None:
         now = self.rig.clock.now_s()
@@ -156,12 +211,21 @@ class FleetRun:
     def _close_leg(self, log: _LegLog, now: float) -> None:
         if log.current is not None and now > log.since_s:
             self.intervals.append(
-                LegInterval(
-                    log.robot, log.since_s, now, self.topology.polyline(log.current), log.current
-                )
+                LegInterval(log.robot, log.since_s, now, self.polyline(log.current), log.current)
             )
 
     def _on_report(self, report: OrderReport) -> None:
+        if report.status.terminal:
+            self._open.pop(report.order_id, None)
+        else:
+            self._open[report.order_id] = report
+        self.traffic.needed_stations = {r.target_tag for r in self._open.values()}
+        if report.status.terminal and self._parking.get(report.robot) == report.order_id:
+            if report.status is OrderStatus.SUCCEEDED:
+                del self._parking[report.robot]  # parked; checked again if its station is needed
+            else:
+                self._parking[report.robot] = -1  # never retried
+                self.parked[report.robot] = f"parking failed: {report.reason}"
         record = self._reports.get(report.order_id)
         if record is None:
             return
@@ -179,7 +243,7 @@ class FleetRun:
         world = self.scenario.world
         where: dict[str, str] = {}
         for robot in self.scenario.robots:
-            tag = self._start_tag(robot.x_m, robot.y_m)
+            tag = self._station_tag(robot.x_m, robot.y_m)
             label = world.tag(tag).station if tag is not None else None
             where[robot.name] = label or f"({robot.x_m:.2f}, {robot.y_m:.2f})"
         for order in self.scenario.orders:
@@ -194,6 +258,72 @@ class FleetRun:
                     where[order.robot] = self.path_sequencer.station_name(tag)
                 except Exception:  # noqa: BLE001 - the planner already judged the order
                     pass
+
+    def orders_ended(self) -> bool:
+        """Return whether every scenario order has ended (parking moves do not count)."""
+        return all(record.status in ("succeeded", "failed") for record in self.records)
+
+    def park_idle(self) -> None:
+        """Send robots without orders off spurs and off stations that other orders need.
+
+        The traffic manager decides whether a robot may stay (a one-way side loop's station no
+        order needs); otherwise the robot gets a parking order to the nearest such station
+        ahead that nobody stands on or goes to. Robots on the loop stay where they are (transit
+        traffic overtakes them). With no free station the robot stays, and :attr:`parked`
+        says so.
+        """
+        traffic_map = self.traffic.map
+        for name in self.mission.robots:
+            at = self.mission.location(name)
+            if not self.mission.idle(name) or name in self._parking or at is None:
+                continue
+            info = self.topology.tags.get(at)
+            if info is None or info.role is not TagRole.STATION:
+                continue
+            needed = {r.target_tag for r in self._open.values()}
+            choice = self.traffic.parking(name, at, needed)
+            station = self.path_sequencer.station_name(at)
+            if choice.stay:
+                self.parked[name] = choice.reason
+                continue
+            why = "a spur" if self._spur(at) else "needed by another order"
+            taken = needed | {
+                self.mission.location(other)
+                for other in self.mission.robots
+                if other != name and self.mission.idle(other)
+            }
+            here, _ = traffic_map.loop_position(traffic_map.tags_m[at])
+            free = [
+                track
+                for track in traffic_map.side_tracks
+                if not track.two_way and track.station_tag not in taken
+            ]
+            if not free:
+                text = f"stays on {station} ({why}): no free one-way station to park on"
+                if self.parked.get(name) != text:
+                    _log.warning("%s %s", name, text)
+                self.parked[name] = text
+                continue
+            best = min(
+                free,
+                key=lambda t: (
+                    traffic_map.behind_m(
+                        here, traffic_map.loop_position(traffic_map.tags_m[t.descent_tag])[0]
+                    ),
+                    t.station_tag,
+                ),
+            )
+            self.traffic.unpark(name)
+            report = self.mission.submit(name, best.station_tag)
+            if report.status is OrderStatus.FAILED:
+                self._parking[name] = -1  # never retried
+                self.parked[name] = f"stays on {station}: parking failed ({report.reason})"
+                continue
+            self._parking[name] = report.order_id
+            self.parked[name] = f"parks on {best.station} ({station} is {why})"
+
+    def _spur(self, station_tag: int) -> bool:
+        return any(t.two_way for t in self.traffic.map.side_tracks if t.station_tag == station_tag)
 
     def states(self) -> dict[str, str]:
         """Return every robot's plan state, with its hold if any (for the video)."""
@@ -224,7 +354,7 @@ class FleetRun:
         self.submit_orders()
         bar = ProgressBar(self.scenario.time_limit_s, self.scenario.name) if progress else None
         timing = self.rig.run(
-            self.mission.all_ended,
+            self.orders_ended,
             time_limit_s=self.scenario.time_limit_s,
             video=video,
             video_period_s=video_period_s,
@@ -238,9 +368,9 @@ class FleetRun:
                     f"scenario time limit of {self.scenario.time_limit_s:g} s reached "
                     f"while {record.status}"
                 )
-                record.status = "failed"
                 if record.status == "running":
                     record.end_s = now
+                record.status = "failed"
         for log in self._legs.values():
             self._close_leg(log, now)
             log.current = None
