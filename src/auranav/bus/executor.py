@@ -67,6 +67,8 @@ class Job:
         "rate_hz",
         "phase_ns",
         "order",
+        "_num",
+        "_den_ns",
         "index",
         "ticks",
         "missed",
@@ -80,6 +82,9 @@ class Job:
         self.step = step
         self.rate_hz = rate_hz
         self.phase_ns = phase_ns
+        # the exact rate as integers: tick k at phase + floor(k * _den_ns / _num)
+        self._num = rate_hz.numerator
+        self._den_ns = NS_PER_S * rate_hz.denominator
         self.order = order
         self.index = 0
         """Grid index of the next tick."""
@@ -102,9 +107,7 @@ class Job:
         int
             ``phase + floor(index * 1e9 / rate)``.
         """
-        return (
-            self.phase_ns + (index * NS_PER_S * self.rate_hz.denominator) // self.rate_hz.numerator
-        )
+        return self.phase_ns + (index * self._den_ns) // self._num
 
     def first_index_at_or_after(self, t_ns: int) -> int:
         """Return the smallest grid index whose tick time is >= ``t_ns``.
@@ -123,8 +126,7 @@ class Job:
         if span <= 0:
             return 0
         # smallest k with floor(k * N / r) >= span  <=>  k * N * den >= span * num
-        num, den = self.rate_hz.numerator, self.rate_hz.denominator
-        return -((-span * num) // (NS_PER_S * den))
+        return -((-span * self._num) // self._den_ns)
 
     @property
     def next_ns(self) -> int:

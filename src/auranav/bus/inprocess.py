@@ -42,8 +42,11 @@ class InProcessTransport:
     def __init__(self, codec: Codec | None = None) -> None:
         self.codec = codec
         self._queue: deque[tuple[str, Message | str, Message]] = deque()
-        self._subscribers: dict[str, list[Subscription]] = {}
+        # Copy-on-write tuples: delivery iterates them without copying under the lock.
+        self._subscribers: dict[str, tuple[Subscription, ...]] = {}
         self._condition = threading.Condition()
+        self._waiting = 0
+        """Threads blocked in :meth:`wait` (publish notifies only when there are any)."""
         self._woken = False
         self._closed = False
         self.delivered_count = 0
@@ -64,7 +67,8 @@ class InProcessTransport:
         payload: Message | str = message if self.codec is None else self.codec.dumps(message)
         with self._condition:
             self._queue.append((topic, payload, message))
-            self._condition.notify_all()
+            if self._waiting:
+                self._condition.notify_all()
 
     def subscribe(self, topic: str, callback: MessageCallback) -> Subscription:
         """Call ``callback`` with every message of ``topic`` delivered from now on.
@@ -85,7 +89,7 @@ class InProcessTransport:
         validate_topic(topic)
         subscription = Subscription(topic, callback)
         with self._condition:
-            self._subscribers.setdefault(topic, []).append(subscription)
+            self._subscribers[topic] = (*self._subscribers.get(topic, ()), subscription)
         return subscription
 
     def unsubscribe(self, subscription: Subscription) -> None:
@@ -100,8 +104,10 @@ class InProcessTransport:
         with self._condition:
             subscribers = self._subscribers.get(subscription.topic)
             if subscribers is not None and subscription in subscribers:
-                subscribers.remove(subscription)
-                if not subscribers:
+                rest = tuple(s for s in subscribers if s is not subscription)
+                if rest:
+                    self._subscribers[subscription.topic] = rest
+                else:
                     del self._subscribers[subscription.topic]
 
     def pending(self) -> int:
@@ -131,12 +137,15 @@ class InProcessTransport:
             propagates; the messages behind it stay queued.
         """
         count = 0
+        queue = self._queue
+        condition = self._condition
+        all_subscribers = self._subscribers
         while True:
-            with self._condition:
-                if not self._queue:
+            with condition:
+                if not queue:
                     return count
-                topic, payload, original = self._queue.popleft()
-                subscribers = tuple(self._subscribers.get(topic, ()))
+                topic, payload, original = queue.popleft()
+                subscribers = all_subscribers.get(topic, ())
             count += 1
             self.delivered_count += 1
             if count > MAX_DELIVERIES_PER_CALL:
@@ -165,7 +174,11 @@ class InProcessTransport:
         """
         with self._condition:
             if not self._queue and not self._woken and timeout_s > 0:
-                self._condition.wait(timeout_s)
+                self._waiting += 1
+                try:
+                    self._condition.wait(timeout_s)
+                finally:
+                    self._waiting -= 1
             self._woken = False
 
     def wake(self) -> None:

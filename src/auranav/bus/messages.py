@@ -49,8 +49,15 @@ class Message:
     VERSION: ClassVar[int] = 1
 
 
+_isfinite = math.isfinite
+
+
 def _check_finite(type_name: str, **values: float) -> None:
-    """Raise ``ValueError`` naming the first non-finite value."""
+    """Raise ``ValueError`` naming the first non-finite value.
+
+    Callers test ``math.isfinite`` of each value first and call this only when one fails, so
+    the keyword dictionary is built on the error path only.
+    """
     for name, value in values.items():
         if not math.isfinite(value):
             raise ValueError(f"{type_name}.{name} must be finite, got {value!r}")
@@ -100,7 +107,8 @@ class MotorAction(Message):
     stamp_s: float
 
     def __post_init__(self) -> None:
-        _check_finite("MotorAction", x_mps=self.x_mps, y_mps=self.y_mps, stamp_s=self.stamp_s)
+        if not (_isfinite(self.x_mps) and _isfinite(self.y_mps) and _isfinite(self.stamp_s)):
+            _check_finite("MotorAction", x_mps=self.x_mps, y_mps=self.y_mps, stamp_s=self.stamp_s)
 
 
 @dataclass(frozen=True, slots=True)
@@ -126,7 +134,8 @@ class Feedback(Message):
     stamp_s: float
 
     def __post_init__(self) -> None:
-        _check_finite("Feedback", factor=self.factor, stamp_s=self.stamp_s)
+        if not (_isfinite(self.factor) and _isfinite(self.stamp_s)):
+            _check_finite("Feedback", factor=self.factor, stamp_s=self.stamp_s)
 
     def addresses(self, schema_id: str) -> bool:
         """Return whether this feedback applies to the schema ``schema_id``.
@@ -164,9 +173,10 @@ class DriveCommand(Message):
     stamp_s: float
 
     def __post_init__(self) -> None:
-        _check_finite(
-            "DriveCommand", v_mps=self.v_mps, omega_radps=self.omega_radps, stamp_s=self.stamp_s
-        )
+        if not (_isfinite(self.v_mps) and _isfinite(self.omega_radps) and _isfinite(self.stamp_s)):
+            _check_finite(
+                "DriveCommand", v_mps=self.v_mps, omega_radps=self.omega_radps, stamp_s=self.stamp_s
+            )
 
 
 @dataclass(frozen=True, slots=True)
@@ -188,7 +198,8 @@ class Pose2D(Message):
     theta_rad: float
 
     def __post_init__(self) -> None:
-        _check_finite("Pose2D", x_m=self.x_m, y_m=self.y_m, theta_rad=self.theta_rad)
+        if not (_isfinite(self.x_m) and _isfinite(self.y_m) and _isfinite(self.theta_rad)):
+            _check_finite("Pose2D", x_m=self.x_m, y_m=self.y_m, theta_rad=self.theta_rad)
 
 
 @dataclass(frozen=True, slots=True)
@@ -211,7 +222,8 @@ class PoseFix(Message):
     frame: str = "map"
 
     def __post_init__(self) -> None:
-        _check_finite("PoseFix", stamp_s=self.stamp_s)
+        if not _isfinite(self.stamp_s):
+            _check_finite("PoseFix", stamp_s=self.stamp_s)
 
 
 @dataclass(frozen=True, slots=True)
@@ -240,9 +252,10 @@ class Odometry(Message):
     frame: str = "odom"
 
     def __post_init__(self) -> None:
-        _check_finite(
-            "Odometry", v_mps=self.v_mps, omega_radps=self.omega_radps, stamp_s=self.stamp_s
-        )
+        if not (_isfinite(self.v_mps) and _isfinite(self.omega_radps) and _isfinite(self.stamp_s)):
+            _check_finite(
+                "Odometry", v_mps=self.v_mps, omega_radps=self.omega_radps, stamp_s=self.stamp_s
+            )
 
 
 @dataclass(frozen=True, slots=True)
@@ -263,7 +276,8 @@ class RingValues(Message):
 
     def __post_init__(self) -> None:
         _check_ticks("RingValues", self.ticks, RING_SENSOR_COUNT)
-        _check_finite("RingValues", stamp_s=self.stamp_s)
+        if not _isfinite(self.stamp_s):
+            _check_finite("RingValues", stamp_s=self.stamp_s)
 
 
 @dataclass(frozen=True, slots=True)
@@ -285,7 +299,8 @@ class FloorValues(Message):
 
     def __post_init__(self) -> None:
         _check_ticks("FloorValues", self.ticks, FLOOR_SENSOR_COUNT)
-        _check_finite("FloorValues", stamp_s=self.stamp_s)
+        if not _isfinite(self.stamp_s):
+            _check_finite("FloorValues", stamp_s=self.stamp_s)
 
 
 @dataclass(frozen=True, slots=True)
@@ -305,7 +320,8 @@ class RfidReading(Message):
     stamp_s: float
 
     def __post_init__(self) -> None:
-        _check_finite("RfidReading", stamp_s=self.stamp_s)
+        if not _isfinite(self.stamp_s):
+            _check_finite("RfidReading", stamp_s=self.stamp_s)
 
 
 @dataclass(frozen=True, slots=True)

@@ -21,8 +21,8 @@ from dataclasses import dataclass, field, fields, replace
 from enum import Enum
 from typing import Any
 
-from auranav.errors import InputError
 from auranav.amiro.ring_sensor import RING_MAX_TICKS, ring_ticks_at
+from auranav.errors import InputError
 
 THESIS_ACTION_UNIT_MPS = 0.05
 """Speed of one dimensionless unit of the original's motor actions, in m/s."""

@@ -36,6 +36,8 @@ class GetPose:
         )
         self._bus: Bus | None = None
         self._odom_seen = False
+        self._pose_topic = topics.pose(robot)
+        self._odom_topic = topics.odom(robot)
 
     def setup(self, bus: Bus) -> None:
         """Subscribe to the pose topics.
@@ -46,9 +48,9 @@ class GetPose:
             The robot's bus.
         """
         self._bus = bus
-        bus.subscribe(topics.pose(self.robot), PoseFix, self._on_fix)
+        bus.subscribe(self._pose_topic, PoseFix, self._on_fix)
         if self.config.odometry_between_fixes:
-            bus.subscribe(topics.odom(self.robot), Odometry, self._on_odom)
+            bus.subscribe(self._odom_topic, Odometry, self._on_odom)
 
     def _on_odom(self, message: Odometry) -> None:
         p = message.pose
@@ -77,14 +79,14 @@ class GetPose:
             raise RuntimeError("get pose used before setup(bus)")
         now = self._bus.clock.now_s()
         estimate: PoseEstimate | None = self.fusion.estimate()
-        pose_topic = topics.pose(self.robot)
+        pose_topic = self._pose_topic
         if estimate is None:
             raise StaleInput(pose_topic, math.inf, self.config.max_fix_age_s)
         fix_age = now - estimate.fix_stamp_s
         if fix_age > self.config.max_fix_age_s:
             raise StaleInput(pose_topic, fix_age, self.config.max_fix_age_s)
         if self.config.odometry_between_fixes:
-            odom_topic = topics.odom(self.robot)
+            odom_topic = self._odom_topic
             if not self._odom_seen:
                 raise StaleInput(odom_topic, math.inf, self.config.max_odom_age_s)
             odom_age = now - estimate.stamp_s

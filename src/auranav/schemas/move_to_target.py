@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from auranav.bus.bus import Bus, Publisher
 from auranav.bus.future import Future
 from auranav.bus.messages import Message
@@ -147,7 +145,7 @@ class MoveToTarget(MotorSchema):
         if self._stop_tag is not None and self._crossbar():
             return self._succeed(WaypointAnswer(self._stop_tag, Waypoint.STOP, True, None))
         pose = self._pose.get().value
-        direction = leg.along.at(np.array([pose.x_m, pose.y_m]))
+        direction = leg.along.at((pose.x_m, pose.y_m))
         norm = math.hypot(float(direction[0]), float(direction[1]))
         info = self._vectorfield.leg
         where = f"leg {info.index + 1}/{info.count} to tag {info.end_tag}" if info else "leg"

@@ -10,8 +10,6 @@ import math
 from dataclasses import dataclass
 from typing import ClassVar
 
-import numpy as np
-
 from auranav.bus import topics
 from auranav.bus.messages import Message
 from auranav.fields.vector_field import VectorField
@@ -74,15 +72,15 @@ def along_curvature(field: VectorField, x_m: float, y_m: float, lookahead_m: flo
         Curvature in 1/m (positive: turning left); 0 where the field or the point ahead is
         undefined.
     """
-    here = field.at(np.array([x_m, y_m]))
-    norm = math.hypot(float(here[0]), float(here[1]))
+    here = field.at((x_m, y_m))
+    hx, hy = float(here[0]), float(here[1])
+    norm = math.hypot(hx, hy)
     if norm == 0.0:
         return 0.0
-    ahead_point = np.array([x_m + lookahead_m * here[0] / norm, y_m + lookahead_m * here[1] / norm])
-    if not bool(field.contains(ahead_point)):
+    # The field is 0 off the grid and outside its mask, so a zero sample ahead covers both.
+    ahead = field.at((x_m + lookahead_m * hx / norm, y_m + lookahead_m * hy / norm))
+    ax, ay = float(ahead[0]), float(ahead[1])
+    if ax == 0.0 and ay == 0.0:
         return 0.0
-    ahead = field.at(ahead_point)
-    if not np.any(ahead):
-        return 0.0
-    turn = wrap_angle(math.atan2(ahead[1], ahead[0]) - math.atan2(here[1], here[0]))
+    turn = wrap_angle(math.atan2(ay, ax) - math.atan2(hy, hx))
     return turn / lookahead_m

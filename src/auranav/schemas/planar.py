@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+_TWO_PI = 2.0 * math.pi
+
 
 def wrap_angle(angle_rad: float) -> float:
     """Return ``angle_rad`` wrapped into [-pi, pi).
@@ -19,7 +21,7 @@ def wrap_angle(angle_rad: float) -> float:
     float
         The same direction in [-pi, pi).
     """
-    return (angle_rad + math.pi) % (2.0 * math.pi) - math.pi
+    return (angle_rad + math.pi) % _TWO_PI - math.pi
 
 
 def rotate(x: float, y: float, angle_rad: float) -> tuple[float, float]:
@@ -41,7 +43,7 @@ def rotate(x: float, y: float, angle_rad: float) -> tuple[float, float]:
     return (c * x - s * y, s * x + c * y)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Pose2:
     """A planar pose: position in metres and heading in radians (counter-clockwise from +x).
 
@@ -58,9 +60,10 @@ class Pose2:
     heading_rad: float
 
     def __post_init__(self) -> None:
-        if not all(math.isfinite(v) for v in (self.x_m, self.y_m, self.heading_rad)):
+        heading = self.heading_rad
+        if not (math.isfinite(self.x_m) and math.isfinite(self.y_m) and math.isfinite(heading)):
             raise ValueError(f"pose must be finite, got {self}")
-        object.__setattr__(self, "heading_rad", wrap_angle(self.heading_rad))
+        object.__setattr__(self, "heading_rad", (heading + math.pi) % _TWO_PI - math.pi)
 
     def compose(self, other: Pose2) -> Pose2:
         """Return ``self * other``: ``other`` expressed in the frame this pose defines.

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import numpy as np
-
 from auranav.bus.bus import Bus
 from auranav.bus.messages import ActionKind
 from auranav.schemas.config import SchemaConfig
@@ -76,17 +74,20 @@ class StayOnPath(MotorSchema):
         if leg is None:
             return Status.RUNNING
         pose = self._pose.get().value
-        point = np.array([pose.x_m, pose.y_m])
+        point = (pose.x_m, pose.y_m)
+        vector = leg.toward.at(point)
+        vx, vy = float(vector[0]), float(vector[1])
         key = self._vectorfield.leg.leg_key if self._vectorfield.leg else "?"
-        if not bool(leg.toward.contains(point)):
+        # A nonzero sample lies inside the band (the field is 0 outside it); only a zero one
+        # (outside, or exactly on the centre line) needs the mask test.
+        if vx == 0.0 and vy == 0.0 and not bool(leg.toward.contains(point)):
             self.output = (0.0, 0.0)
             self.output_kind = ActionKind.INTERRUPT
             return self.fail(
                 f"left the tolerance band (+-{leg.band_m:.3f} m) of leg {key} at "
                 f"({pose.x_m:.3f}, {pose.y_m:.3f}) m"
             )
-        vector = leg.toward.at(point)
         gain = self.config.stay_on_path.gain_mps
-        self.output = (gain * float(vector[0]), gain * float(vector[1]))
+        self.output = (gain * vx, gain * vy)
         self.feedback_message = f"on leg {key}"
         return Status.RUNNING
