@@ -5,6 +5,7 @@ import pytest
 
 from auranav.bus import topics
 from auranav.bus.messages import ActionKind, MotorAction
+from auranav.errors import InputError
 from auranav.schemas.config import SchemaConfig
 from auranav.schemas.messages import LegGoal
 from auranav.schemas.move_to_target import MoveToTarget
@@ -157,3 +158,13 @@ def test_service_timeout_is_reported(rig, world_fields):
     assert statuses[:5] == [Status.RUNNING] * 5
     assert Status.FAILURE in statuses
     assert "gave no reply within 0.5 s" in schema.failure_reason
+
+
+def test_a_start_mark_may_start_the_route_but_never_be_its_target(rig, world):
+    # start marks (robots placed on the line between tags) have negative ids
+    schema = MoveToTarget(ROBOT, SchemaConfig.preset("default"), world)
+    schema.attach(rig.bus)
+    schema.start(LegGoal(-1, 4, None))
+    assert schema.status is Status.RUNNING
+    with pytest.raises(InputError, match="target tag id must be >= 0"):
+        schema.start(LegGoal(1, -2, None))

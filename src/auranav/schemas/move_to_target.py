@@ -58,7 +58,11 @@ class MoveToTarget(MotorSchema):
         return self.config.move_to_target.period_s
 
     def check_goal(self, goal: Message) -> None:
-        """Refuse negative tag ids (a route from a station back to itself is a lap, allowed).
+        """Refuse a negative target tag (a route from a station back to itself is a lap, allowed).
+
+        A negative ``initial_tag`` is a start mark (a robot's pose on the line between tags,
+        :meth:`auranav.planning.world_topology.WorldTopology.add_start_pose`), which the beacon
+        routes from; a target must be a real tag.
 
         Parameters
         ----------
@@ -66,8 +70,8 @@ class MoveToTarget(MotorSchema):
             A :class:`LegGoal`.
         """
         assert isinstance(goal, LegGoal)
-        if goal.initial_tag < 0 or goal.target_tag < 0:
-            raise InputError(f"tag ids must be >= 0, got {goal}")
+        if goal.target_tag < 0:
+            raise InputError(f"the target tag id must be >= 0 (a real tag), got {goal}")
 
     def setup(self, bus: Bus) -> None:
         """Connect pose, RFID, floor sensors, the beacon and the curvature publisher.
