@@ -323,7 +323,7 @@ def analyse_path(
             f"the path image holds {pieces} separate lines; it must hold exactly one path"
         )
 
-    inside = ndi.distance_transform_edt(crop)
+    inside = cv2.distanceTransform(crop, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)  # exact EDT
     skel = _thin(crop)
     skel_rows, skel_cols = np.nonzero(skel)
     half_width_guess = max(float(np.median(inside[skel_rows, skel_cols])) - 0.5, 0.5)
@@ -429,6 +429,8 @@ class _Segments:
     step_r: NDArray[np.float64]
     step_c: NDArray[np.float64]
     inv_length2: NDArray[np.float64]
+    turn: NDArray[np.float64]
+    """Signed turn from segment i to segment i + 1, in radians (row/col axes)."""
 
     @property
     def count(self) -> int:
@@ -440,8 +442,11 @@ class _Segments:
         return self.count - 1 if self.closed else self.count - 2
 
     def wrap(self, i: NDArray[np.intp]) -> NDArray[np.intp]:
-        """Segment indices moved back into range (round a loop, clamped on an open path)."""
-        return np.asarray(i % self.count if self.closed else np.clip(i, 0, self.last))
+        """Move indices at most one lap out back into range (round a loop; clamp if open)."""
+        if not self.closed:
+            return np.asarray(np.clip(i, 0, self.last))
+        n = self.count
+        return np.asarray(np.where(i < 0, i + n, np.where(i >= n, i - n, i)))
 
     def foot(
         self, qr: NDArray[np.float64], qc: NDArray[np.float64], i: NDArray[np.intp]
@@ -464,104 +469,83 @@ class _Segments:
         return ur * ur + uc * uc, t, past
 
 
-def _walk(
+def _newton_step(
     segments: _Segments, qr: NDArray[np.float64], qc: NDArray[np.float64], seg: NDArray[np.intp]
 ) -> NDArray[np.intp]:
-    """Newton-like walk (float32) from ``seg`` to the segment holding each query's foot.
+    """One Newton step of each query's foot along the polyline, in whole segments.
 
-    The step is a Newton step of the foot's arc position: the projection parameter on the
-    current segment divided by ``1 - k h`` (``k`` the curvature per segment, ``h`` the signed
-    offset along the normal; without this the walk crawls on the inside of a bend), floored and
-    capped; the cap halves whenever the walk turns round (past a convex corner it would jump to
-    and fro), and a walk that turns round at cap 1 stops (its foot is the vertex between).
+    The step is the projection parameter on the current segment divided by ``1 - k h`` (``k``
+    the curvature, ``h`` the signed offset along the normal; without it the step falls short
+    on the inside of a bend), rounded down and capped at 32 segments.
     """
-    n = segments.count
-    closed = segments.closed
-    sr = segments.start_r.astype(np.float32)
-    sc = segments.start_c.astype(np.float32)
-    er = (segments.step_r * segments.inv_length2).astype(np.float32)
-    ec = (segments.step_c * segments.inv_length2).astype(np.float32)
-    # k h = turn * ((q - a) x d) / |d|^2 with the turn from segment i to i + 1, in radians.
-    tr, tc = segments.step_r, segments.step_c
-    if closed:
-        tr_next, tc_next = np.roll(tr, -1), np.roll(tc, -1)
-    else:
-        tr_next, tc_next = np.append(tr[1:], tr[-1]), np.append(tc[1:], tc[-1])
-    turn = np.arctan2(tr * tc_next - tc * tr_next, tr * tr_next + tc * tc_next)
-    kr = (-segments.step_c * segments.inv_length2 * turn).astype(np.float32)
-    kc = (segments.step_r * segments.inv_length2 * turn).astype(np.float32)
-    qr32 = qr.astype(np.float32)
-    qc32 = qc.astype(np.float32)
-    seg = seg.astype(np.int32)
-
-    def parameter(i: NDArray[np.integer], k: NDArray[np.intp] | slice) -> NDArray[np.int32]:
-        ur = qr32[k] - sr[i]
-        uc = qc32[k] - sc[i]
-        t = ur * er[i] + uc * ec[i]
-        # 1 - k h; past the centre of curvature (<= 0.1) the plain parameter is used.
-        slope = 1.0 - (ur * kr[i] + uc * kc[i])
-        slope = np.where(slope > 0.1, slope, np.float32(1.0))
-        # The Newton step, but at least one segment towards the foot when it is off this one.
-        newton = np.floor(t / slope)
-        step = np.where(
-            t < 0.0, np.minimum(newton, -1.0), np.where(t >= 1.0, np.maximum(newton, 1.0), 0.0)
-        )
-        return np.asarray(step.astype(np.int32))
-
-    # First step for everyone on whole arrays (no gathers of the queries).
-    raw = parameter(seg, slice(None))
-    step = np.clip(raw, -32, 32)
-    new = seg + step
-    new = new % n if closed else np.clip(new, 0, segments.last)
-    active = np.flatnonzero(new != seg)
-    seg = new
-    previous = np.sign(step)
-    cap = np.full(seg.size, 32, dtype=np.int32)
-    for _ in range(64):
-        if active.size == 0:
-            break
-        i = seg[active]
-        raw = parameter(i, active)
-        prev = previous[active]
-        turned = (raw * prev) < 0
-        c = np.where(turned, np.maximum(cap[active] // 2, 1), cap[active])
-        step = np.clip(raw, -c, c)
-        new = i + step
-        new = new % n if closed else np.clip(new, 0, segments.last)
-        moved = new != i
-        stuck = turned & (c == 1)
-        seg[active] = new
-        cap[active] = c
-        previous[active] = np.sign(step)
-        active = active[moved & ~stuck]
-    return seg.astype(np.intp)
+    i = seg
+    ur = qr - segments.start_r[i]
+    uc = qc - segments.start_c[i]
+    dr = segments.step_r[i]
+    dc = segments.step_c[i]
+    inv = segments.inv_length2[i]
+    t = (ur * dr + uc * dc) * inv
+    # k h = turn * ((q - a) x d) / |d|^2, the turn from segment i to i + 1 in radians; past
+    # the centre of curvature (1 - k h <= 0.1) the plain parameter is used.
+    slope = 1.0 - (uc * dr - ur * dc) * inv * segments.turn[i]
+    slope = np.where(slope > 0.1, slope, 1.0)
+    step = np.clip(np.floor(t / slope), -32, 32).astype(np.intp)
+    return segments.wrap(seg + step)
 
 
 def _descend(
     segments: _Segments, qr: NDArray[np.float64], qc: NDArray[np.float64], start: NDArray[np.intp]
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_], NDArray[np.intp]]:
-    """Local minimum of the distance over the segments, both ways from ``start``.
+    """Local minimum of the distance over the segments, searched both ways from ``start``.
+
+    A pattern search per direction (the step doubles after a success and halves after a
+    failure, down to one segment), then plain one-segment steps for the pixels that jumped, so
+    the result is never beaten by a neighbouring segment. Far from a slightly wavy centre line
+    the distance is nearly flat along it and the minimum can lie dozens of segments away.
 
     Returns the squared distance, the foot parameter on the segment, whether the foot is past
     an open path's end, and the segment.
     """
     best_d2, best_t, beyond = segments.foot(qr, qc, start)
     best_seg = start.copy()
-    for direction in (-1, 1):
-        active = np.arange(start.size)
-        current = start
-        for _ in range(segments.count):
+    jumped = np.zeros(start.size, dtype=bool)
+    for direction, max_step in ((-1, 64), (1, 64), (-1, 1), (1, 1)):
+        size = np.ones(start.size, dtype=np.intp)
+        current = best_seg.copy()
+        if max_step == 1:
+            active = np.flatnonzero(jumped)
+        else:
+            # First step of everyone on whole arrays (no gathers of the queries).
             i = segments.wrap(current + direction)
-            d2, t, past = segments.foot(qr[active], qc[active], i)
-            better = d2 < best_d2[active] - 1e-12
-            active = active[better]
+            d2, t, past = segments.foot(qr, qc, i)
+            better = d2 < best_d2 - 1e-12
+            won = np.flatnonzero(better)
+            best_d2[won] = d2[won]
+            best_t[won] = t[won]
+            beyond[won] = past[won]
+            best_seg[won] = i[won]
+            current[won] = i[won]
+            size[won] = 2
+            active = won
+        for _ in range(4 * segments.count):
             if active.size == 0:
                 break
-            current = i[better]
-            best_d2[active] = d2[better]
-            best_t[active] = t[better]
-            beyond[active] = past[better]
-            best_seg[active] = current
+            step = size[active]
+            i = segments.wrap(current[active] + direction * step)
+            d2, t, past = segments.foot(qr[active], qc[active], i)
+            better = d2 < best_d2[active] - 1e-12
+            won = active[better]
+            best_d2[won] = d2[better]
+            best_t[won] = t[better]
+            beyond[won] = past[better]
+            best_seg[won] = i[better]
+            current[won] = i[better]
+            if max_step > 1:
+                jumped[won] |= step[better] > 1
+                size[won] = np.minimum(step[better] * 2, max_step)
+            lost = active[~better]
+            size[lost] //= 2
+            active = np.concatenate([won, lost[size[lost] > 0]])
     return best_d2, best_t, beyond, best_seg
 
 
@@ -631,6 +615,10 @@ def project_rim(
     closed = shape.closed
     d = (np.roll(p, -1, axis=0) if closed else np.vstack([p[1:], p[-1:]])) - p
     inv_length2 = 1.0 / np.maximum((d**2).sum(axis=1), 1e-12)
+    d_next = np.roll(d, -1, axis=0) if closed else np.vstack([d[1:], d[-1:]])
+    turn = np.arctan2(
+        d[:, 0] * d_next[:, 1] - d[:, 1] * d_next[:, 0], (d * d_next).sum(axis=1)
+    )
     segments = _Segments(
         closed,
         np.ascontiguousarray(p[:, 0]),
@@ -638,6 +626,7 @@ def project_rim(
         np.ascontiguousarray(d[:, 0]),
         np.ascontiguousarray(d[:, 1]),
         inv_length2,
+        turn,
     )
 
     pr = np.rint(p[:, 0]).astype(np.intp)
@@ -665,32 +654,34 @@ def project_rim(
     qr = qr_int.astype(np.float64)
     qc = qc_int.astype(np.float64)
 
-    seg = _walk(segments, qr, qc, seg)
+    seg = _newton_step(segments, qr, qc, seg)
     best_d2, best_t, beyond, best_seg = _descend(segments, qr, qc, seg)
 
-    # Medial axis: 4-neighbours whose segments are far apart along the curve.
-    seg_map = np.full((h + 2, w + 2), -1, dtype=np.int64)
-    seg_map[qr_int + 1, qc_int + 1] = best_seg
-    position = np.full((h + 2) * (w + 2), -1, dtype=np.intp)
-    position[(qr_int + 1) * (w + 2) + qc_int + 1] = np.arange(flat.size)
-    centre = seg_map[1:-1, 1:-1]
-    offsets = ((-1, 0), (1, 0), (0, -1), (0, 1))
+    # Medial axis: 4-neighbours whose segments are far apart along the curve offer theirs to
+    # each other. Pixel positions in a padded raster (-1: not projected).
+    stride = w + 2
+    padded = (qr_int + 1) * stride + qc_int + 1
+    position = np.full((h + 2) * stride, -1, dtype=np.int32)
+    position[padded] = np.arange(flat.size, dtype=np.int32)
+    offsets = (-stride, stride, -1, 1)
     targets = []
     sources = []
-    for dr, dc in offsets:
-        other = seg_map[1 + dr : h + 1 + dr, 1 + dc : w + 1 + dc]
-        gap = np.abs(centre - other)
+    for offset in (stride, 1):  # each neighbouring pair once, both ways
+        nb = position[padded + offset]
+        here = np.flatnonzero(nb >= 0)
+        nb = nb[here].astype(np.intp)
+        gap = np.abs(best_seg[here] - best_seg[nb])
         if closed:
             gap = np.minimum(gap, n - gap)
-        far_r, far_c = np.nonzero((gap > 2) & (centre >= 0) & (other >= 0))
-        targets.append(position[(far_r + 1) * (w + 2) + far_c + 1])
-        sources.append(position[(far_r + 1 + dr) * (w + 2) + far_c + 1 + dc])
+        far = gap > 2
+        targets += [here[far], nb[far]]
+        sources += [nb[far], here[far]]
     k = np.concatenate(targets)
     src = np.concatenate(sources)
     for _ in range(h + w):
         if k.size == 0:
             break
-        start = _walk(segments, qr[k], qc[k], best_seg[src])
+        start = _newton_step(segments, qr[k], qc[k], best_seg[src])
         d2, t, past, sg = _descend(segments, qr[k], qc[k], start)
         better = d2 < best_d2[k] - 1e-12
         k, d2, t, past, sg = k[better], d2[better], t[better], past[better], sg[better]
@@ -707,10 +698,10 @@ def project_rim(
         # Offer the improved segments to the neighbours of the pixels that changed.
         targets = []
         sources = []
-        for dr, dc in offsets:
-            nb = position[(qr_int[k] + 1 + dr) * (w + 2) + qc_int[k] + 1 + dc]
+        for offset in offsets:
+            nb = position[padded[k] + offset]
             keep_nb = nb >= 0
-            targets.append(nb[keep_nb])
+            targets.append(nb[keep_nb].astype(np.intp))
             sources.append(k[keep_nb])
         k = np.concatenate(targets)
         src = np.concatenate(sources)
@@ -719,17 +710,17 @@ def project_rim(
             gap = np.minimum(gap, n - gap)
         k, src = k[gap > 0], src[gap > 0]
 
-    distance = np.sqrt(best_d2)
-    keep = distance <= max_distance_px
+    keep = np.flatnonzero(best_d2 <= max_distance_px**2)
     seg = best_seg[keep]
     t = best_t[keep]
-    foot = np.stack([p[seg, 0] + t * d[seg, 0] + r0, p[seg, 1] + t * d[seg, 1] + c0], axis=1)
-    tangent = d[seg] * np.sqrt(inv_length2[seg])[:, None]
+    start: NDArray[np.float64] = p + np.array([r0, c0], dtype=np.float64)
+    foot: NDArray[np.float64] = start[seg] + t[:, None] * d[seg]
+    tangent = (d * np.sqrt(inv_length2)[:, None])[seg]
     return inside, CentreProjection(
-        rows=(qr_int[keep] + r0).astype(np.intp),
-        cols=(qc_int[keep] + c0).astype(np.intp),
+        rows=qr_int[keep] + r0,
+        cols=qc_int[keep] + c0,
         foot=foot,
-        distance_px=distance[keep],
+        distance_px=np.sqrt(best_d2[keep]),
         tangent=tangent,
         beyond_end=beyond[keep],
     )
