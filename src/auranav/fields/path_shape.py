@@ -713,8 +713,8 @@ def project_rim(
     keep = np.flatnonzero(best_d2 <= max_distance_px**2)
     seg = best_seg[keep]
     t = best_t[keep]
-    start: NDArray[np.float64] = p + np.array([r0, c0], dtype=np.float64)
-    foot: NDArray[np.float64] = start[seg] + t[:, None] * d[seg]
+    origin: NDArray[np.float64] = p + np.array([r0, c0], dtype=np.float64)
+    foot: NDArray[np.float64] = origin[seg] + t[:, None] * d[seg]
     tangent = (d * np.sqrt(inv_length2)[:, None])[seg]
     return inside, CentreProjection(
         rows=qr_int[keep] + r0,
