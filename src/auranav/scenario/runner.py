@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import logging
 import math
+from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
@@ -26,7 +27,7 @@ import numpy as np
 from auranav.planning.config import PlanningConfig, TrafficConfig
 from auranav.planning.messages import OrderReport, OrderStatus
 from auranav.planning.mission_planner import MissionPlanner
-from auranav.planning.path_sequencer import PathSequencer
+from auranav.planning.path_sequencer import PathSequencer, PlanningError
 from auranav.planning.plan_sequencer import PlanSequencer
 from auranav.planning.traffic import TrafficManager, serve_traffic, traffic_map_from_graph
 from auranav.planning.world_topology import WorldTopology
@@ -60,6 +61,8 @@ START_ON_STATION_M = 0.02
 """A robot starting this close to a station tag starts on that station."""
 PARK_CHECK_HZ = 1.0
 """Rate at which robots without orders are checked for parking."""
+PARKERS_PER_STATION = 2
+"""Most robots parked on one one-way station's side track (one on it, one waiting behind)."""
 
 
 @dataclass
@@ -149,6 +152,10 @@ class FleetRun:
         executor.add(self._watch_legs, rate_hz=50.0, name="leg-watch")
         executor.add(self.park_idle, rate_hz=PARK_CHECK_HZ, name="parking")
         self.records: list[OrderRecord] = []
+        self._pending: dict[str, deque[tuple[str, OrderRecord]]] = {}
+        self._running: dict[str, OrderRecord] = {}  # robot -> its scenario order now open
+        self._ready_s: dict[str, float] = {}
+        executor.add(self.feed_orders, rate_hz=10.0, name="orders")
         self._reports: dict[int, OrderRecord] = {}
         self._open: dict[int, OrderReport] = {}
         self._parking: dict[str, int] = {}  # robot -> station tag it parks on (order running)
@@ -219,7 +226,7 @@ class FleetRun:
             self._open.pop(report.order_id, None)
         else:
             self._open[report.order_id] = report
-        self.traffic.needed_stations = {r.target_tag for r in self._open.values()}
+        self.traffic.needed_stations = self._needed()
         if report.status.terminal and self._parking.get(report.robot) == report.order_id:
             if report.status is OrderStatus.SUCCEEDED:
                 del self._parking[report.robot]  # parked; checked again if its station is needed
@@ -235,11 +242,18 @@ class FleetRun:
             record.start_s = report.started_s
         if report.ended_s >= 0:
             record.end_s = report.ended_s
+        if report.status.terminal and self._running.get(report.robot) is record:
+            del self._running[report.robot]
+            self._ready_s[report.robot] = self.rig.clock.now_s() + self.scenario.dwell_s
 
     # --- running --------------------------------------------------------------------------------
 
     def submit_orders(self) -> None:
-        """Hand every order of the scenario to the mission planner (they queue per robot)."""
+        """Record every order of the scenario and hand each robot's first one to the planner.
+
+        A robot's next order goes to the mission planner ``dwell_s`` after its previous one
+        ended (:meth:`feed_orders`, 10 Hz), so it stays that long on the station.
+        """
         world = self.scenario.world
         where: dict[str, str] = {}
         for robot in self.scenario.robots:
@@ -249,15 +263,24 @@ class FleetRun:
         for order in self.scenario.orders:
             record = OrderRecord(order.robot, where[order.robot], order.to)
             self.records.append(record)
-            report = self.mission.submit(order.robot, order.to)
-            self._reports[report.order_id] = record
-            self._on_report(report)
-            if report.status is not OrderStatus.FAILED:
-                try:
-                    tag = self.path_sequencer.resolve(order.to)
-                    where[order.robot] = self.path_sequencer.station_name(tag)
-                except Exception:  # noqa: BLE001 - the planner already judged the order
-                    pass
+            self._pending.setdefault(order.robot, deque()).append((order.to, record))
+            try:
+                tag = self.path_sequencer.resolve(order.to)
+                where[order.robot] = self.path_sequencer.station_name(tag)
+            except PlanningError:
+                pass  # the planner fails the order with the reason when it is submitted
+        self.feed_orders()
+
+    def feed_orders(self) -> None:
+        """Submit each robot's next scenario order once its previous one ended and it dwelt."""
+        now = self.rig.clock.now_s()
+        for robot, pending in self._pending.items():
+            while pending and robot not in self._running and now >= self._ready_s.get(robot, 0.0):
+                to, record = pending.popleft()
+                self._running[robot] = record
+                report = self.mission.submit(robot, to)
+                self._reports[report.order_id] = record
+                self._on_report(report)
 
     def orders_ended(self) -> bool:
         """Return whether every scenario order has ended (parking moves do not count)."""
@@ -267,39 +290,47 @@ class FleetRun:
         """Send robots without orders off spurs and off stations that other orders need.
 
         The traffic manager decides whether a robot may stay (a one-way side loop's station no
-        order needs); otherwise the robot gets a parking order to the nearest such station
-        ahead that nobody stands on or goes to. Robots on the loop stay where they are (transit
-        traffic overtakes them). With no free station the robot stays, and :attr:`parked`
-        says so.
+        running order goes to); otherwise the robot gets a parking order to such a station:
+        the nearest one ahead that nobody stands on or parks on, else the one with the fewest
+        robots (it then waits behind the robot standing there, on the side track, off the
+        loop; at most :data:`PARKERS_PER_STATION` robots per station). Robots on the loop stay
+        where they are (transit traffic overtakes them). When no station is left the robot
+        stays, and :attr:`parked` says so.
         """
         traffic_map = self.traffic.map
         for name in self.mission.robots:
             at = self.mission.location(name)
-            if not self.mission.idle(name) or name in self._parking or at is None:
+            busy = not self.mission.idle(name) or self._pending.get(name)
+            if busy or name in self._parking or at is None:
                 continue
             info = self.topology.tags.get(at)
             if info is None or info.role is not TagRole.STATION:
                 continue
-            needed = {r.target_tag for r in self._open.values()}
+            needed = self._needed()
+            self.traffic.needed_stations = needed
             choice = self.traffic.parking(name, at, needed)
             station = self.path_sequencer.station_name(at)
             if choice.stay:
                 self.parked[name] = choice.reason
                 continue
             why = "a spur" if self._spur(at) else "needed by another order"
-            taken = needed | {
-                self.mission.location(other)
-                for other in self.mission.robots
-                if other != name and self.mission.idle(other)
-            }
+            users: dict[int, int] = {}
+            for other in self.mission.robots:
+                where = self._parking_target(other)
+                if where is None and other != name and self.mission.idle(other):
+                    where = self.mission.location(other)
+                if where is not None and other != name:
+                    users[where] = users.get(where, 0) + 1
             here, _ = traffic_map.loop_position(traffic_map.tags_m[at])
             free = [
                 track
                 for track in traffic_map.side_tracks
-                if not track.two_way and track.station_tag not in taken
+                if not track.two_way
+                and track.station_tag not in needed
+                and users.get(track.station_tag, 0) < PARKERS_PER_STATION
             ]
             if not free:
-                text = f"stays on {station} ({why}): no free one-way station to park on"
+                text = f"stays on {station} ({why}): no one-way station left to park on"
                 if self.parked.get(name) != text:
                     _log.warning("%s %s", name, text)
                 self.parked[name] = text
@@ -307,6 +338,7 @@ class FleetRun:
             best = min(
                 free,
                 key=lambda t: (
+                    users.get(t.station_tag, 0),
                     traffic_map.behind_m(
                         here, traffic_map.loop_position(traffic_map.tags_m[t.descent_tag])[0]
                     ),
@@ -321,6 +353,28 @@ class FleetRun:
                 continue
             self._parking[name] = report.order_id
             self.parked[name] = f"parks on {best.station} ({station} is {why})"
+            if users.get(best.station_tag, 0):
+                self.parked[name] += ", behind the robot standing there"
+
+    def _parking_target(self, robot: str) -> int | None:
+        order_id = self._parking.get(robot, -1)
+        if order_id < 0:
+            return None
+        return self.mission.status(order_id).target_tag
+
+    def _needed(self) -> set[int]:
+        """Return the station tags that running transport orders go to.
+
+        Queued orders do not count (a robot parked on such a station leaves when the order
+        starts, checked every second, long before the other robot arrives), nor do parking
+        orders (a parking robot waits behind one standing there).
+        """
+        parking = set(self._parking.values())
+        return {
+            r.target_tag
+            for r in self._open.values()
+            if r.status is OrderStatus.RUNNING and r.order_id not in parking
+        }
 
     def _spur(self, station_tag: int) -> bool:
         return any(t.two_way for t in self.traffic.map.side_tracks if t.station_tag == station_tag)

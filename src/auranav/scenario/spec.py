@@ -6,6 +6,7 @@ obstacles, noise, rates, drive, collisions, command_timeout_s) with::
     name: default                   # shown in reports (default: the file name)
     description: three robots, one round of orders each
     time_limit_s: 900               # simulated seconds; orders still running then fail
+    dwell_s: 5                      # a robot stays this long on a station between orders
     preset: default                 # schema preset, or {name: default, overrides: {part: {k: v}}}
     robots:
       - {name: amiro1, station: Assembly 2, facing: away}  # facing: route (default) or away
@@ -40,7 +41,9 @@ from auranav.sim.scenario_input import SimScenario, parse_sim_scenario
 from auranav.world.route_graph import RouteGraph, build_route_graph, concatenate
 from auranav.world.world import Tag, World, load_world, resolve_station
 
-SCENARIO_KEYS = frozenset({"name", "description", "time_limit_s", "preset", "orders", "generator"})
+SCENARIO_KEYS = frozenset(
+    {"name", "description", "time_limit_s", "dwell_s", "preset", "orders", "generator"}
+)
 """Top-level keys this module adds to the simulator's scenario input."""
 
 BUILTIN_SCENARIOS: tuple[str, ...] = ("default", "thesis_lap", "thesis_stock")
@@ -94,6 +97,9 @@ class Scenario:
         Longest run, simulated seconds.
     source : Path or None
         The file, None for a built-in read from the package.
+    dwell_s : float
+        How long a robot stays on a station after an order before its next one starts
+        (loading and unloading), simulated seconds.
     """
 
     name: str
@@ -104,6 +110,7 @@ class Scenario:
     orders: tuple[Order, ...]
     time_limit_s: float
     source: Path | None
+    dwell_s: float = 0.0
 
     @property
     def world(self) -> World:
@@ -174,6 +181,15 @@ def _positive_number(data: Mapping[str, Any], key: str, default: float, where: s
         raise InputError(f"{where}: '{key}' must be a positive number, got {value!r}")
     if value <= 0:
         raise InputError(f"{where}: '{key}' must be a positive number, got {value!r}")
+    return float(value)
+
+
+def _dwell_s(data: Mapping[str, Any], where: str) -> float:
+    value = data.get("dwell_s", 0.0)
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise InputError(f"{where}: 'dwell_s' must be a number of seconds >= 0, got {value!r}")
+    if value < 0:
+        raise InputError(f"{where}: 'dwell_s' must be a number of seconds >= 0, got {value!r}")
     return float(value)
 
 
@@ -378,6 +394,7 @@ def parse_scenario(
         orders=tuple(orders),
         time_limit_s=_positive_number(data, "time_limit_s", DEFAULT_TIME_LIMIT_S, where),
         source=source,
+        dwell_s=_dwell_s(data, where),
     )
 
 
