@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from auranav.bus.bus import Bus
 from auranav.schemas.avoid_vector import avoid_vector_world
-from auranav.schemas.get_pose import GetPose
 from auranav.schemas.ids import SchemaId
 from auranav.schemas.motor_schema import MotorSchema
 from auranav.schemas.perception import get_ring_values
@@ -35,8 +34,7 @@ class AvoidObstacle(MotorSchema):
         """
         self._ring = get_ring_values(self.robot, self.config.perception.max_ring_age_s)
         self._ring.setup(bus)
-        self._pose = GetPose(self.robot, self.config.perception)
-        self._pose.setup(bus)
+        self._pose = self.pose_source(bus)
 
     def update(self) -> Status:
         """Output the eq. 6.1 vector rotated into the world frame.

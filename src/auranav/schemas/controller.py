@@ -19,6 +19,7 @@ from auranav.bus.executor import Executor, Job
 from auranav.bus.messages import GoalStatus, Message
 from auranav.schemas.avoid_obstacle import AvoidObstacle
 from auranav.schemas.config import SchemaConfig
+from auranav.schemas.get_pose import GetPose
 from auranav.schemas.ids import SchemaId
 from auranav.schemas.messages import SchemaFeedback, SchemaResult
 from auranav.schemas.motor_schema import MotorSchema
@@ -28,6 +29,17 @@ from auranav.schemas.status import Status
 from auranav.schemas.stay_on_path import StayOnPath
 from auranav.schemas.wait_for_obstacle import WaitForObstacle
 from auranav.services.field_server import FieldSource
+
+
+class _Slot:
+    """One schema of the controller with its action server and the feedback last sent."""
+
+    __slots__ = ("schema", "server", "sent_feedback")
+
+    def __init__(self, schema: MotorSchema) -> None:
+        self.schema = schema
+        self.server: ActionServer[Any, SchemaFeedback, SchemaResult] | None = None
+        self.sent_feedback: str | None = None
 
 
 class SchemaController:
@@ -53,8 +65,11 @@ class SchemaController:
             SchemaId.MOVE_TO_TARGET: MoveToTarget(robot, config, fields),
             SchemaId.STAY_ON_PATH: StayOnPath(robot, config, fields),
         }
-        self._servers: dict[SchemaId, ActionServer[Any, SchemaFeedback, SchemaResult]] = {}
-        self._sent_feedback: dict[SchemaId, str] = {}
+        self.pose = GetPose(robot, config.perception)
+        """The one "get pose" of the robot, shared by the schemas that need the pose."""
+        for schema in self.schemas.values():
+            schema.shared_pose = self.pose
+        self._slots = {schema_id: _Slot(schema) for schema_id, schema in self.schemas.items()}
         self.jobs: list[Job] = []
 
     def __getitem__(self, schema_id: SchemaId) -> MotorSchema:
@@ -70,7 +85,7 @@ class SchemaController:
         """
         for schema_id, schema in self.schemas.items():
             schema.attach(bus)
-            self._servers[schema_id] = bus.action_server(
+            self._slots[schema_id].server = bus.action_server(
                 topics.call(self.robot, schema_id),
                 schema.goal_type,
                 SchemaFeedback,
@@ -93,7 +108,7 @@ class SchemaController:
         """
         for schema_id, schema in self.schemas.items():
             job = executor.add(
-                partial(self._tick_job, schema_id),
+                partial(self._tick_slot, self._slots[schema_id]),
                 rate_hz=1.0 / schema.period_s,
                 name=f"{self.robot}/{schema_id.value}",
             )
@@ -101,14 +116,11 @@ class SchemaController:
         return self.jobs
 
     def _on_goal(self, schema_id: SchemaId, goal: Message) -> None:
-        self._sent_feedback.pop(schema_id, None)
+        self._slots[schema_id].sent_feedback = None
         self.schemas[schema_id].start(goal)
 
     def _on_cancel(self, schema_id: SchemaId, status: GoalStatus) -> None:
         self.schemas[schema_id].stop()
-
-    def _tick_job(self, schema_id: SchemaId) -> None:
-        self.tick(schema_id)
 
     def tick(self, schema_id: SchemaId) -> Status:
         """Tick one schema and report feedback and its end to the action client.
@@ -123,18 +135,20 @@ class SchemaController:
         Status
             The schema's status after the tick.
         """
-        schema = self.schemas[schema_id]
+        return self._tick_slot(self._slots[schema_id])
+
+    def _tick_slot(self, slot: _Slot) -> Status:
+        schema = slot.schema
         if schema.status is not Status.RUNNING:
             return schema.status
         status = schema.tick()
-        server = self._servers.get(schema_id)
+        server = slot.server
         if server is None or not server.active:
             return status
-        if schema.feedback_message and schema.feedback_message != self._sent_feedback.get(
-            schema_id
-        ):
-            self._sent_feedback[schema_id] = schema.feedback_message
-            server.publish_feedback(SchemaFeedback(schema.name, schema.feedback_message))
+        feedback = schema.feedback_message
+        if feedback and feedback != slot.sent_feedback:
+            slot.sent_feedback = feedback
+            server.publish_feedback(SchemaFeedback(schema.name, feedback))
         if status is Status.SUCCESS:
             result = schema.result
             if not isinstance(result, SchemaResult):

@@ -18,7 +18,9 @@ class GetPose:
     """Map-frame pose of a robot from ``/R/pose`` (fixes) and ``/R/odom`` (odometry).
 
     With ``odometry_between_fixes`` the odometry carries the estimate between fixes; the fix
-    must still be at most ``max_fix_age_s`` old and the odometry ``max_odom_age_s``.
+    must still be at most ``max_fix_age_s`` old and the odometry ``max_odom_age_s``. The schemas
+    of one robot share one instance (:class:`~auranav.schemas.controller.SchemaController`
+    hands it to them): they see the same messages, so one fusion serves them all.
 
     Parameters
     ----------
@@ -40,13 +42,17 @@ class GetPose:
         self._odom_topic = topics.odom(robot)
 
     def setup(self, bus: Bus) -> None:
-        """Subscribe to the pose topics.
+        """Subscribe to the pose topics (once: several schemas of a robot may share one).
 
         Parameters
         ----------
         bus : Bus
             The robot's bus.
         """
+        if self._bus is bus:
+            return
+        if self._bus is not None:
+            raise RuntimeError(f"get pose of {self.robot} is already set up on another bus")
         self._bus = bus
         bus.subscribe(self._pose_topic, PoseFix, self._on_fix)
         if self.config.odometry_between_fixes:

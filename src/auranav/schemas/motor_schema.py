@@ -18,11 +18,13 @@ from typing import ClassVar
 
 from auranav.bus import topics
 from auranav.bus.bus import Bus, Publisher
+from auranav.bus.clock import Clock
 from auranav.bus.errors import BusError
 from auranav.bus.messages import ActionKind, Empty, Message, MotorAction
 from auranav.errors import InputError
 from auranav.schemas.config import SchemaConfig
 from auranav.schemas.errors import SchemaFault, StaleInput
+from auranav.schemas.get_pose import GetPose
 from auranav.schemas.ids import SchemaId
 from auranav.schemas.perception import FeedbackGain
 from auranav.schemas.status import Status
@@ -50,6 +52,7 @@ class MotorSchema(ABC):
 
     def __init__(self, robot: str, config: SchemaConfig) -> None:
         self.robot = topics.validate_segment(robot, what="robot name")
+        self._name: str = self.schema_id.value
         self.config = config
         self.status = Status.INVALID
         self.goal: Message | None = None
@@ -64,15 +67,18 @@ class MotorSchema(ABC):
         self.ticks = 0
         self._started_s = 0.0
         self._bus: Bus | None = None
+        self._clock: Clock | None = None
         self._actions: Publisher[MotorAction] | None = None
         self._gain = FeedbackGain(robot, self.name)
+        self.shared_pose: GetPose | None = None
+        """A "get pose" shared by the robot's schemas (set before :meth:`attach`), else None."""
 
     # --- identity and time ------------------------------------------------------------------
 
     @property
     def name(self) -> str:
         """Sender name on the bus (the value of ``schema_id``)."""
-        return self.schema_id.value
+        return self._name
 
     @property
     @abstractmethod
@@ -93,7 +99,10 @@ class MotorSchema(ABC):
         -------
         float
         """
-        return self.bus.clock.now_s()
+        clock = self._clock
+        if clock is None:
+            return self.bus.clock.now_s()  # raises: not attached
+        return clock.now_s()
 
     @property
     def gain(self) -> float:
@@ -113,10 +122,31 @@ class MotorSchema(ABC):
         if self._bus is not None:
             raise RuntimeError(f"{self.name} is already attached to a bus")
         self._bus = bus
+        self._clock = bus.clock
         if self.publishes_actions:
             self._actions = bus.publisher(topics.interconnection(self.robot), MotorAction)
         self._gain.setup(bus)
         self.setup(bus)
+
+    def pose_source(self, bus: Bus) -> GetPose:
+        """Return the "get pose" perceptual schema, set up on ``bus``: the shared one if set.
+
+        Parameters
+        ----------
+        bus : Bus
+            The robot's bus.
+
+        Returns
+        -------
+        GetPose
+        """
+        pose = self.shared_pose
+        if pose is None:
+            pose = GetPose(self.robot, self.config.perception)
+        elif pose.config != self.config.perception:
+            raise ValueError(f"{self.name}: the shared get pose has another perception config")
+        pose.setup(bus)
+        return pose
 
     def start(self, goal: Message | None = None) -> None:
         """Instantiate with ``goal`` (pre-empting a running instance) and run ``initialise()``.
@@ -204,8 +234,9 @@ class MotorSchema(ABC):
             return
         x, y = self.output
         if self.output_kind is ActionKind.COMMON:
-            x, y = x * self.gain, y * self.gain
-        self._actions.publish(MotorAction(self.name, x, y, self.output_kind, self.now_s()))
+            gain = self._gain.gain
+            x, y = x * gain, y * gain
+        self._actions.publish(MotorAction(self._name, x, y, self.output_kind, self.now_s()))
 
     # --- hooks ----------------------------------------------------------------------------------
 

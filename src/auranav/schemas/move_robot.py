@@ -9,7 +9,6 @@ from auranav.bus.bus import Bus, Publisher
 from auranav.bus.messages import ActionKind, DriveCommand, MotorAction
 from auranav.schemas.action_window import ActionWindow, BufferedAction, WindowSum
 from auranav.schemas.drive_law import split_drive
-from auranav.schemas.get_pose import GetPose
 from auranav.schemas.ids import SchemaId
 from auranav.schemas.motor_schema import MotorSchema
 from auranav.schemas.path_curvature import PathCurvature, path_curvature_topic
@@ -46,8 +45,7 @@ class MoveRobot(MotorSchema):
         self.window = ActionWindow(self.config.move_robot.window_s)
         bus.subscribe(topics.interconnection(self.robot), MotorAction, self._on_action)
         bus.subscribe(path_curvature_topic(self.robot), PathCurvature, self._on_curvature)
-        self._pose = GetPose(self.robot, self.config.perception)
-        self._pose.setup(bus)
+        self._pose = self.pose_source(bus)
         self._cmd: Publisher[DriveCommand] = bus.publisher(topics.cmd_vel(self.robot), DriveCommand)
         self._curvature: PathCurvature | None = None
         self.last_sum: WindowSum | None = None

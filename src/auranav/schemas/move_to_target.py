@@ -9,7 +9,6 @@ from auranav.bus.future import Future
 from auranav.bus.messages import Message
 from auranav.errors import InputError
 from auranav.schemas.config import SchemaConfig
-from auranav.schemas.get_pose import GetPose
 from auranav.schemas.get_vectorfield import GetVectorField
 from auranav.schemas.ids import SchemaId
 from auranav.schemas.messages import LegGoal, SchemaResult
@@ -82,8 +81,7 @@ class MoveToTarget(MotorSchema):
             The robot's bus.
         """
         p = self.config.perception
-        self._pose = GetPose(self.robot, p)
-        self._pose.setup(bus)
+        self._pose = self.pose_source(bus)
         self._rfid = get_rfid(self.robot, p.max_rfid_age_s)
         self._rfid.setup(bus)
         self._floor = get_floor_values(self.robot, p.max_floor_age_s)
@@ -150,7 +148,8 @@ class MoveToTarget(MotorSchema):
             return self._succeed(WaypointAnswer(self._stop_tag, Waypoint.STOP, True, None))
         pose = self._pose.get().value
         direction = leg.along.at((pose.x_m, pose.y_m))
-        norm = math.hypot(float(direction[0]), float(direction[1]))
+        dx, dy = float(direction[0]), float(direction[1])
+        norm = math.hypot(dx, dy)
         info = self._vectorfield.leg
         where = f"leg {info.index + 1}/{info.count} to tag {info.end_tag}" if info else "leg"
         if norm == 0.0:
@@ -159,9 +158,9 @@ class MoveToTarget(MotorSchema):
             )
             return Status.RUNNING
         speed = self.config.move_to_target.speed_mps
-        self.output = (speed * float(direction[0]) / norm, speed * float(direction[1]) / norm)
+        self.output = (speed * dx / norm, speed * dy / norm)
         kappa = along_curvature(
-            leg.along, pose.x_m, pose.y_m, self.config.move_to_target.lookahead_m
+            leg.along, pose.x_m, pose.y_m, self.config.move_to_target.lookahead_m, (dx, dy)
         )
         self._curvature.publish(PathCurvature(self.name, kappa, self.now_s()))
         waiting = " (station tag read, looking for the crossbar)" if self._stop_tag else ""

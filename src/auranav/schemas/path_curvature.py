@@ -51,7 +51,13 @@ def path_curvature_topic(robot: str) -> str:
     return topics.join(robot, "path_curvature")
 
 
-def along_curvature(field: VectorField, x_m: float, y_m: float, lookahead_m: float) -> float:
+def along_curvature(
+    field: VectorField,
+    x_m: float,
+    y_m: float,
+    lookahead_m: float,
+    here: tuple[float, float] | None = None,
+) -> float:
     """Return the curvature of the along field's streamline at (x, y), looking ahead.
 
     The field is sampled at the point and at ``lookahead_m`` along its direction there; the
@@ -65,6 +71,8 @@ def along_curvature(field: VectorField, x_m: float, y_m: float, lookahead_m: flo
         The point, world frame, in metres.
     lookahead_m : float
         Sampling distance ahead, in metres.
+    here : tuple of float or None
+        The field's sample at (x, y) if the caller has it already (saves one lookup).
 
     Returns
     -------
@@ -72,8 +80,10 @@ def along_curvature(field: VectorField, x_m: float, y_m: float, lookahead_m: flo
         Curvature in 1/m (positive: turning left); 0 where the field or the point ahead is
         undefined.
     """
-    here = field.at((x_m, y_m))
-    hx, hy = float(here[0]), float(here[1])
+    if here is None:
+        sample = field.at((x_m, y_m))
+        here = (float(sample[0]), float(sample[1]))
+    hx, hy = here
     norm = math.hypot(hx, hy)
     if norm == 0.0:
         return 0.0

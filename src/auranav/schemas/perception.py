@@ -23,7 +23,7 @@ M = TypeVar("M", bound=Message)
 V = TypeVar("V")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Reading(Generic[V]):
     """A perceived value with its time.
 
@@ -205,6 +205,7 @@ class FeedbackGain:
         self.topic = topics.feedback(robot)
         self.schema = schema
         self._factors: dict[str, float] = {}
+        self._gain: float = 1.0
 
     def setup(self, bus: Bus) -> None:
         """Subscribe to ``/R/feedback``.
@@ -219,11 +220,12 @@ class FeedbackGain:
     def _on_feedback(self, message: Feedback) -> None:
         if message.addresses(self.schema) and message.sender != self.schema:
             self._factors[message.sender] = message.factor
+            self._gain = math.prod(self._factors.values())
 
     @property
     def gain(self) -> float:
         """The product of the current factors (1 when nobody set one)."""
-        return math.prod(self._factors.values())
+        return self._gain
 
     @property
     def factors(self) -> dict[str, float]:

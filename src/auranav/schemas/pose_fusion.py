@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from auranav.schemas.planar import Pose2, wrap_angle
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class PoseEstimate:
     """A fused pose with the ages of its sources.
 
@@ -52,6 +52,8 @@ class PoseFusion:
         self._offset: Pose2 | None = None
         self._fix: Pose2 | None = None
         self._fix_stamp_s = 0.0
+        self._estimate: PoseEstimate | None = None
+        """The estimate of the current inputs (None: not computed since the last input)."""
 
     def add_odometry(self, odom: Pose2, stamp_s: float) -> None:
         """Store the latest odometry pose (odom frame).
@@ -65,6 +67,7 @@ class PoseFusion:
         """
         self._odom = odom
         self._odom_stamp_s = stamp_s
+        self._estimate = None
         if self._offset is None and self._fix is not None:
             self._offset = self._fix.compose(odom.inverse())  # first odometry after a fix
 
@@ -80,6 +83,7 @@ class PoseFusion:
         """
         self._fix = fix
         self._fix_stamp_s = stamp_s
+        self._estimate = None
         if self._odom is None:
             return
         measured = fix.compose(self._odom.inverse())
@@ -106,10 +110,12 @@ class PoseFusion:
         -------
         PoseEstimate or None
         """
-        if self._fix is None:
-            return None
+        if self._estimate is not None or self._fix is None:
+            return self._estimate
         if not self.use_odometry or self._odom is None or self._offset is None:
-            return PoseEstimate(self._fix, self._fix_stamp_s, self._fix_stamp_s)
-        pose = self._offset.compose(self._odom)
-        stamp = max(self._odom_stamp_s, self._fix_stamp_s)
-        return PoseEstimate(pose, stamp, self._fix_stamp_s)
+            self._estimate = PoseEstimate(self._fix, self._fix_stamp_s, self._fix_stamp_s)
+        else:
+            pose = self._offset.compose(self._odom)
+            stamp = max(self._odom_stamp_s, self._fix_stamp_s)
+            self._estimate = PoseEstimate(pose, stamp, self._fix_stamp_s)
+        return self._estimate

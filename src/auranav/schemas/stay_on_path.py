@@ -5,7 +5,6 @@ from __future__ import annotations
 from auranav.bus.bus import Bus
 from auranav.bus.messages import ActionKind
 from auranav.schemas.config import SchemaConfig
-from auranav.schemas.get_pose import GetPose
 from auranav.schemas.get_vectorfield import GetVectorField
 from auranav.schemas.ids import SchemaId
 from auranav.schemas.messages import LegGoal
@@ -51,8 +50,7 @@ class StayOnPath(MotorSchema):
         bus : Bus
             The robot's bus.
         """
-        self._pose = GetPose(self.robot, self.config.perception)
-        self._pose.setup(bus)
+        self._pose = self.pose_source(bus)
         self._vectorfield = GetVectorField(self._fields, self.config.service_timeout_s)
         self._vectorfield.setup(bus)
 
