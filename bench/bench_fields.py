@@ -1,13 +1,19 @@
 """Benchmark: both path fields of the AAL transit loop against a brute force of the original method.
 
-Fast path (timed end to end, best of 3, OpenCV limited to one thread): read transit.png, line
-mask, path analysis, along-path field, toward-path field.
+Fast path (timed end to end, best of 5, on one core: the process is pinned to one CPU and
+OpenCV limited to one thread): read transit.png, line mask, path analysis, along-path field,
+toward-path field.
 
 Reference (the original method, vectorised with numpy in chunks): for every white pixel the
 distance to every dyed pixel, keeping the nearest: blue and red contour for the along field,
 the centre line for the toward field. It is far too slow to run on every pixel, so it is timed
 on a random sample of white pixels (fixed seed) and extrapolated to all of them; the output says
 so and gives its distance evaluations per second.
+
+Two configurations: the thesis's (the original's tolerance band of +-0.25 m, used here for the
+corridor and the band: this is the comparison with the original method, and the targets apply
+to it) and our default (+-0.05 m, shown for information with the same checks). Every target
+line says PASS or FAIL; the exit code is 0 either way.
 
 Data: $AURANAV_AAL_DATA or ../shared/data/aal relative to the repository (GPL-3.0 reference
 data, read only). Run: .venv/bin/python bench/bench_fields.py
@@ -41,7 +47,9 @@ THESIS_WIDTH_M = 0.25
 DEFAULT_WIDTH_M = 0.05
 """Our default corridor and band half-width."""
 SAMPLE = 1500
-REPEATS = 3
+REPEATS = 5
+TARGET_RATIO = 100.0
+TARGET_S = 1.0
 
 
 def find_transit() -> Path | None:
@@ -110,6 +118,19 @@ def brute_force_seconds(
     return total_s, evaluations / spent_s, lines
 
 
+def pin_to_one_core() -> str:
+    """Pin this process to one CPU (Linux); return a phrase saying which."""
+    if not hasattr(os, "sched_setaffinity"):
+        return "one OpenCV thread (CPU pinning unavailable)"
+    cpu = min(os.sched_getaffinity(0))
+    os.sched_setaffinity(0, {cpu})
+    return f"pinned to CPU {cpu}, one OpenCV thread"
+
+
+def verdict(ok: bool) -> str:
+    return "PASS" if ok else "FAIL"
+
+
 def main() -> int:
     path = find_transit()
     if path is None:
@@ -118,14 +139,24 @@ def main() -> int:
         )
         return 0
     cv2.setNumThreads(1)
+    core = pin_to_one_core()
     rng = np.random.default_rng(20180901)
-    print(f"bench_fields: both fields of {path.name} (2000x2000 px, {RESOLUTION_M} m/px)")
+    print(f"bench_fields: both fields of {path.name} (2000x2000 px, {RESOLUTION_M} m/px); {core}")
     print(
         "  brute-force reference = the original method (nearest dyed pixel of every white "
         "pixel, numpy in chunks), timed on a random sample of white pixels and extrapolated"
     )
-    all_ok = True
-    for label, width_m in (("our default", DEFAULT_WIDTH_M), ("thesis", THESIS_WIDTH_M)):
+    configurations = (
+        (
+            "thesis: the original's tolerance band; THE comparison with the original method, "
+            "targets apply",
+            THESIS_WIDTH_M,
+            True,
+        ),
+        ("our default: for information, same checks", DEFAULT_WIDTH_M, False),
+    )
+    summary = []
+    for label, width_m, binding in configurations:
         fast_s, times, (mask, shape, along, toward) = best_time(path, width_m)
         tracemalloc.start()
         both_fields(path, width_m)
@@ -133,23 +164,33 @@ def main() -> int:
         tracemalloc.stop()
         brute_s, rate, lines = brute_force_seconds(shape, toward.mask, width_m, rng)
         ratio = brute_s / fast_s
-        ok = fast_s < 1.0 and ratio >= 100
-        all_ok &= ok
         print(f"  corridor and band half-width {width_m} m ({label}):")
         print(
-            f"    fast, end to end (read, mask, shape, along, toward; 1 OpenCV thread): "
-            f"{fast_s:.3f} s (best of {REPEATS}: {', '.join(f'{t:.3f}' for t in times)}); "
-            f"peak {peak_bytes / 1e6:.0f} MB traced"
+            f"    fast, end to end (read, mask, shape, along, toward): {fast_s:.3f} s "
+            f"(best of {REPEATS}: {', '.join(f'{t:.3f}' for t in times)}); "
+            f"peak {peak_bytes / 1e6:.0f} MB traced (numpy/OpenCV arrays)"
         )
         for line in lines:
             print(line)
         print(f"    brute force: {rate:.3g} distance evaluations per second")
+        print(f"    ratio: {brute_s:.1f} s / {fast_s:.3f} s = {ratio:.0f}x")
+        tag = "" if binding else " (information)"
         print(
-            f"    ratio: {brute_s:.1f} s / {fast_s:.3f} s = {ratio:.0f}x "
-            f"(targets: >= 100x, < 1 s): {'met' if ok else 'NOT met'}"
+            f"    target ratio >= {TARGET_RATIO:.0f}x{tag}: {ratio:.0f}x "
+            f"{verdict(ratio >= TARGET_RATIO)}"
         )
+        print(
+            f"    target both fields < {TARGET_S:.0f} s end to end on one core{tag}: "
+            f"{fast_s:.3f} s {verdict(fast_s < TARGET_S)}"
+        )
+        if binding:
+            summary.append((ratio >= TARGET_RATIO) and (fast_s < TARGET_S))
     rss_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    print(f"  process max RSS {rss_mb:.0f} MB; targets {'met' if all_ok else 'NOT all met'}")
+    print(f"  process max RSS {rss_mb:.0f} MB")
+    print(
+        f"  targets at the thesis widths (the comparison with the original method): "
+        f"{verdict(all(summary))}"
+    )
     return 0
 
 

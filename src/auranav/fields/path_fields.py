@@ -70,6 +70,9 @@ DEFAULT_CORRIDOR_M = 0.05
 DEFAULT_SMOOTH_M = 0.01
 """Default standard deviation of the along-field smoothing, in metres."""
 
+_CHUNK_PX = 65536
+"""Pixels per block of the per-pixel arithmetic (a block's arrays stay in the cache)."""
+
 
 def _check_positive(name: str, value: float, *, allow_zero: bool = False) -> float:
     v = float(value)
@@ -221,18 +224,24 @@ def dye_contours(
     lr, lc = proj.rows - r0, proj.cols - c0
     inside = proj.distance_px <= corridor_px
     corridor[lr[inside], lc[inside]] = True
-    outline = ndi.binary_dilation(corridor, structure=np.ones((3, 3), bool)) & ~corridor
-    side = np.zeros((h, w), dtype=np.float64)
+    square = np.ones((3, 3), dtype=np.uint8)
+    outline = cv2.dilate(corridor.view(np.uint8), square).view(bool) & ~corridor
+    side = np.zeros((h, w), dtype=np.int8)
     keep = ~proj.beyond_end
-    side[lr[keep], lc[keep]] = np.where(proj.side[keep] > 0, 1.0, -1.0)
+    side[lr[keep], lc[keep]] = np.where(proj.side[keep] > 0, 1, -1)
     outline &= side != 0  # cut an open path's outline at its ends
-    # Dye each connected piece of the outline by the side most of its pixels lie on, which is
-    # robust to the odd pixel at a sharp corner whose nearest centre point is ambiguous.
-    labels, count = ndi.label(outline, structure=np.ones((3, 3), bool))
-    vote = ndi.sum_labels(side, labels, index=np.arange(1, count + 1))
-    piece_side = np.concatenate([[0.0], np.sign(vote)])
-    blue = outline & (piece_side[labels] < 0)
-    red = outline & (piece_side[labels] > 0)
+    # Dye each connected piece of the outline (8-connected) by the side most of its pixels lie
+    # on, which is robust to the odd pixel at a sharp corner whose nearest centre point is
+    # ambiguous.
+    count, labels = cv2.connectedComponents(outline.view(np.uint8), connectivity=8)
+    pixels = np.flatnonzero(outline)
+    piece = labels.ravel()[pixels]
+    vote = np.bincount(piece, weights=side.ravel()[pixels], minlength=count)
+    pixel_side = np.sign(vote)[piece]
+    blue = np.zeros((h, w), dtype=bool)
+    red = np.zeros((h, w), dtype=bool)
+    blue.ravel()[pixels[pixel_side < 0]] = True
+    red.ravel()[pixels[pixel_side > 0]] = True
     if not blue.any() or not red.any():
         raise InputError(
             f"a corridor of half-width {corridor_px * shape.frame.resolution_m:g} m leaves no "
@@ -291,6 +300,26 @@ def vortex_vectors(
     # offset o = nearest - pixel in (row, col), e = (-o_col, o_row).
     br, bc = _nearest_offsets(blue, corridor, method)
     rr, rc = _nearest_offsets(red, corridor, method)
+    h, w = corridor.shape
+    vectors = np.empty((h, w, 2), dtype=np.float32)
+    valid = np.empty((h, w), dtype=bool)
+    rows = max(_CHUNK_PX // max(w, 1), 1)
+    for r in range(0, h, rows):  # row blocks that stay in the processor's cache
+        b = slice(r, r + rows)
+        _vortex_block(br[b], bc[b], rr[b], rc[b], corridor[b], vectors[b], valid[b])
+    return vectors, valid
+
+
+def _vortex_block(
+    br: NDArray[np.int32],
+    bc: NDArray[np.int32],
+    rr: NDArray[np.int32],
+    rc: NDArray[np.int32],
+    corridor: BoolGrid,
+    vectors: NDArray[np.float32],
+    valid: BoolGrid,
+) -> None:
+    """Fill ``vectors`` and ``valid`` of a block from the offsets to the nearest dyed pixels."""
     opposing = (bc * rc + br * rr) <= 0
     # Squared distances; a dyed pixel itself (0, never in the corridor) gets 1 to stay finite.
     db2 = np.maximum(br * br + bc * bc, 1).astype(np.float32)
@@ -299,15 +328,14 @@ def vortex_vectors(
     ir = 1.0 / (dr2 * np.sqrt(dr2))
     # -grad P = u_red / d_red^2 - u_blue / d_blue^2 = e_red / d_red^3 - e_blue / d_blue^3;
     # rotated by +90 degrees: v = (-n_y, n_x).
-    vectors = np.empty(corridor.shape + (2,), dtype=np.float32)
     np.subtract(ib * br, ir * rr, out=vectors[..., 0])  # -n_y
     np.subtract(ib * bc, ir * rc, out=vectors[..., 1])  # n_x
     norm = np.hypot(vectors[..., 0], vectors[..., 1])
-    valid = corridor & opposing & (norm > 0)
+    np.logical_and(corridor, opposing, out=valid)
+    valid &= norm > 0
     with np.errstate(divide="ignore", invalid="ignore"):
         scale = np.where(valid, 1.0 / norm, np.float32(0.0)).astype(np.float32)
     vectors *= scale[..., None]
-    return vectors, valid
 
 
 def _smooth_unit(
