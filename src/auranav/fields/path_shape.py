@@ -660,8 +660,8 @@ def project_rim(
     best_t = np.empty(flat.size)
     beyond = np.empty(flat.size, dtype=bool)
     best_seg = np.empty(flat.size, dtype=np.intp)
-    for k in range(0, flat.size, _CHUNK):
-        part = slice(k, k + _CHUNK)
+    for begin in range(0, flat.size, _CHUNK):
+        part = slice(begin, begin + _CHUNK)
         start = _newton_step(segments, qr[part], qc[part], seg[part])
         best_d2[part], best_t[part], beyond[part], best_seg[part] = _descend(
             segments, qr[part], qc[part], start
