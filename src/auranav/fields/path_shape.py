@@ -455,21 +455,27 @@ class _Segments:
         self, qr: NDArray[np.float64], qc: NDArray[np.float64], i: NDArray[np.intp]
     ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
         """Squared distance from queries to segments ``i``, foot parameter, past an end."""
-        sr = self.start_r[i]
-        sc = self.start_c[i]
         dr = self.step_r[i]
         dc = self.step_c[i]
-        ur = qr - sr
-        uc = qc - sc
-        t_raw = (ur * dr + uc * dc) * self.inv_length2[i]
-        t = np.clip(t_raw, 0.0, 1.0)
-        ur -= t * dr
-        uc -= t * dc
+        ur = qr - self.start_r[i]
+        uc = qc - self.start_c[i]
+        t = ur * dr
+        scratch = uc * dc
+        t += scratch
+        t *= self.inv_length2[i]
         if self.closed:
             past = np.zeros(t.shape, dtype=bool)
         else:
-            past = ((i == 0) & (t_raw < 0.0)) | ((i == self.last) & (t_raw > 1.0))
-        return ur * ur + uc * uc, t, past
+            past = ((i == 0) & (t < 0.0)) | ((i == self.last) & (t > 1.0))
+        np.clip(t, 0.0, 1.0, out=t)
+        np.multiply(t, dr, out=dr)
+        ur -= dr
+        np.multiply(t, dc, out=dc)
+        uc -= dc
+        ur *= ur
+        uc *= uc
+        ur += uc
+        return ur, t, past
 
 
 def _newton_step(
@@ -648,10 +654,15 @@ def project_rim(
     reach = (max_distance_px + 1.0) * _CHAMFER_SLACK
     surely = (inside_px - 0.75) / _CHAMFER_SLACK
     inside = chamfer < surely
-    flat = np.flatnonzero((chamfer <= reach) & ~inside)
+    near = chamfer <= reach
+    if surely > 0:
+        near &= ~inside
+    flat = np.flatnonzero(near)
     seg = label_vertex[labels.ravel()[flat] - 1].astype(np.intp)
-    seg = segments.wrap(seg)
-    qr_int, qc_int = np.divmod(flat, w)
+    if not closed:
+        np.minimum(seg, n - 2, out=seg)
+    qr_int = np.repeat(np.arange(h), np.count_nonzero(near, axis=1))
+    qc_int = flat - qr_int * w
     qr = qr_int.astype(np.float64)
     qc = qc_int.astype(np.float64)
 
@@ -676,16 +687,19 @@ def project_rim(
     offsets = (-stride, stride, -1, 1)
     targets = []
     sources = []
-    for offset in (stride, 1):  # each neighbouring pair once, both ways
-        nb = position[padded + offset]
-        here = np.flatnonzero(nb >= 0)
-        nb = nb[here].astype(np.intp)
-        gap = np.abs(best_seg[here] - best_seg[nb])
-        if closed:
-            gap = np.minimum(gap, n - gap)
-        far = gap > 2
-        targets += [here[far], nb[far]]
-        sources += [nb[far], here[far]]
+    for begin in range(0, flat.size, _CHUNK):
+        part = slice(begin, begin + _CHUNK)
+        seg_here = best_seg[part]
+        for offset in (stride, 1):  # each neighbouring pair once, both ways
+            nb = position[padded[part] + offset]
+            gap = np.abs(seg_here - best_seg[nb])
+            if closed:
+                gap = np.minimum(gap, n - gap)
+            far = np.flatnonzero((gap > 2) & (nb >= 0))
+            here = far + begin
+            there = nb[far].astype(np.intp)
+            targets += [here, there]
+            sources += [there, here]
     k = np.concatenate(targets)
     src = np.concatenate(sources)
     for _ in range(h + w):
@@ -721,11 +735,19 @@ def project_rim(
         k, src = k[gap > 0], src[gap > 0]
 
     keep = np.flatnonzero(best_d2 <= max_distance_px**2)
-    seg = best_seg[keep]
-    t = best_t[keep]
-    origin: NDArray[np.float64] = p + np.array([r0, c0], dtype=np.float64)
-    foot: NDArray[np.float64] = origin[seg] + t[:, None] * d[seg]
-    tangent = (d * np.sqrt(inv_length2)[:, None])[seg]
+    # Per segment: start (window -> image), step, unit tangent.
+    table = np.column_stack(
+        [p + np.array([r0, c0], dtype=np.float64), d, d * np.sqrt(inv_length2)[:, None]]
+    )
+    foot = np.empty((keep.size, 2))
+    tangent = np.empty((keep.size, 2))
+    for begin in range(0, keep.size, _CHUNK):
+        part = slice(begin, begin + _CHUNK)
+        picked = keep[part]
+        g = table[best_seg[picked]]
+        np.multiply(g[:, 2:4], best_t[picked][:, None], out=foot[part])
+        foot[part] += g[:, 0:2]
+        tangent[part] = g[:, 4:6]
     return inside, CentreProjection(
         rows=qr_int[keep] + r0,
         cols=qc_int[keep] + c0,
