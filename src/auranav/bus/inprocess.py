@@ -36,7 +36,7 @@ class InProcessTransport:
     Notes
     -----
     ``publish`` may be called from any thread; ``deliver`` runs the callbacks in the calling
-    thread. The order across threads is the order in which ``publish`` took the lock.
+    thread. The order across threads is the order in which ``publish`` appended to the queue.
     """
 
     def __init__(self, codec: Codec | None = None) -> None:
@@ -65,9 +65,11 @@ class InProcessTransport:
         """
         self._check_open()
         payload: Message | str = message if self.codec is None else self.codec.dumps(message)
-        with self._condition:
-            self._queue.append((topic, payload, message))
-            if self._waiting:
+        # deque.append is atomic; a waiter counts itself in before it looks at the queue, so
+        # either it sees this message or this sees it waiting and wakes it (no lost wake-up).
+        self._queue.append((topic, payload, message))
+        if self._waiting:
+            with self._condition:
                 self._condition.notify_all()
 
     def subscribe(self, topic: str, callback: MessageCallback) -> Subscription:
@@ -118,8 +120,7 @@ class InProcessTransport:
         int
             Messages waiting for :meth:`deliver`.
         """
-        with self._condition:
-            return len(self._queue)
+        return len(self._queue)
 
     def deliver(self) -> int:
         """Deliver queued messages, oldest first, until the queue is empty.
@@ -138,14 +139,14 @@ class InProcessTransport:
         """
         count = 0
         queue = self._queue
-        condition = self._condition
         all_subscribers = self._subscribers
         while True:
-            with condition:
-                if not queue:
-                    return count
+            # popleft is atomic, and subscriber tuples are replaced whole: no lock needed
+            try:
                 topic, payload, original = queue.popleft()
-                subscribers = all_subscribers.get(topic, ())
+            except IndexError:
+                return count
+            subscribers = all_subscribers.get(topic, ())
             count += 1
             self.delivered_count += 1
             if count > MAX_DELIVERIES_PER_CALL:
@@ -173,12 +174,12 @@ class InProcessTransport:
             Longest wait in real seconds.
         """
         with self._condition:
-            if not self._queue and not self._woken and timeout_s > 0:
-                self._waiting += 1
-                try:
+            self._waiting += 1
+            try:
+                if not self._queue and not self._woken and timeout_s > 0:
                     self._condition.wait(timeout_s)
-                finally:
-                    self._waiting -= 1
+            finally:
+                self._waiting -= 1
             self._woken = False
 
     def wake(self) -> None:

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class BufferedAction:
     """One sender's latest motor action as move-robot keeps it.
 
@@ -25,7 +25,7 @@ class BufferedAction:
     stamp_s: float
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class WindowSum:
     """What the window holds at one instant.
 
@@ -99,14 +99,20 @@ class ActionWindow:
         -------
         WindowSum
         """
-        interrupted = tuple(sorted(s for s, a in self._last.items() if a.interrupt))
-        counted = sorted(
-            s
-            for s, a in self._last.items()
-            if not a.interrupt and now_s - a.stamp_s <= self.window_s + 1e-12
-        )
+        last = self._last
+        limit_s = self.window_s + 1e-12
+        interrupted: list[str] = []
+        counted: list[str] = []
+        xs: list[float] = []
+        ys: list[float] = []
+        for sender in sorted(last):  # one pass in sender order (the order of the sums)
+            action = last[sender]
+            if action.interrupt:
+                interrupted.append(sender)
+            elif now_s - action.stamp_s <= limit_s:
+                counted.append(sender)
+                xs.append(action.x_mps)
+                ys.append(action.y_mps)
         if interrupted:
-            return WindowSum(0.0, 0.0, interrupted, tuple(counted))
-        x = sum(self._last[s].x_mps for s in counted)
-        y = sum(self._last[s].y_mps for s in counted)
-        return WindowSum(x, y, (), tuple(counted))
+            return WindowSum(0.0, 0.0, tuple(interrupted), tuple(counted))
+        return WindowSum(sum(xs), sum(ys), (), tuple(counted))
