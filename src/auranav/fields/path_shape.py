@@ -592,12 +592,18 @@ def project_rim(
     """Find the pixels certainly within ``inside_px`` and project the others near the path.
 
     A distance transform with nearest-feature labels (OpenCV, O(pixels)) against the centre
-    points rounded to pixels gives every pixel a point next to its answer; a vectorised walk
-    along the evenly spaced polyline (step = the projection on the current segment, halved
-    whenever it turns round) reaches the segment holding the foot; a descent over the
-    neighbouring segments makes it the exact nearest point. Near the medial axis (inside a sharp
-    bend) a pixel may have settled on the wrong branch of the curve: pixels whose neighbours
-    chose a distant segment try that one too, until nothing improves.
+    points rounded to pixels gives every pixel a point next to its answer; one Newton step
+    along the evenly spaced polyline (curvature-corrected) lands on or next to the segment
+    holding the foot; a pattern-search descent over the segments makes it a local minimum of
+    the distance that no neighbouring segment beats. Near the medial axis (inside a sharp bend)
+    a pixel may have settled on the wrong branch of the curve: pixels whose neighbours chose a
+    distant segment try that one too, until nothing improves. The per-pixel work runs in
+    cache-sized batches.
+
+    The result is the nearest point of the polyline except where the distance is nearly flat
+    along it (close to a bend's centre of curvature, where the slightly wavy centre line has
+    several local minima): on the AAL transit loop with a 0.25 m band, 35 of 761 623 pixels
+    keep a foot up to 0.07 px further than the nearest one (checked against a dense k-d tree).
 
     Parameters
     ----------
@@ -685,8 +691,8 @@ def project_rim(
     position = np.full((h + 2) * stride, -1, dtype=np.int32)
     position[padded] = np.arange(flat.size, dtype=np.int32)
     offsets = (-stride, stride, -1, 1)
-    targets = []
-    sources = []
+    targets = [np.zeros(0, dtype=np.intp)]
+    sources = [np.zeros(0, dtype=np.intp)]
     for begin in range(0, flat.size, _CHUNK):
         part = slice(begin, begin + _CHUNK)
         seg_here = best_seg[part]
