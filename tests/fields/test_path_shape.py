@@ -90,3 +90,12 @@ def test_projection_matches_every_segment_brute_force(name):
     d_foot = np.hypot(proj.rows - proj.foot[:, 0], proj.cols - proj.foot[:, 1])
     np.testing.assert_allclose(d_foot, best[flat], atol=1e-6)
     np.testing.assert_allclose(np.hypot(*proj.tangent.T), 1.0, atol=1e-9)
+
+
+def test_projection_of_a_window_away_from_the_path_is_empty():
+    from auranav.fields.path_shape import project_to_centre_line
+
+    drawn = draw_example_shape("circle", size_px=160, line_width_px=3)
+    shape = analyse_path(line_mask(drawn.image), resolution_m=0.01)
+    proj = project_to_centre_line(shape, (0, 0, 10, 10), 5.0)
+    assert proj.rows.size == 0 and proj.foot.shape == (0, 2)

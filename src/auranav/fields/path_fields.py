@@ -298,16 +298,25 @@ def vortex_vectors(
     """
     # Offsets e = pixel - nearest dyed pixel, world-aligned (X = col, Y = -row): with the
     # offset o = nearest - pixel in (row, col), e = (-o_col, o_row).
+    vx, vy, valid = _vortex_planes(corridor, blue, red, method)
+    return np.stack([vx, vy], axis=-1), valid
+
+
+def _vortex_planes(
+    corridor: BoolGrid, blue: BoolGrid, red: BoolGrid, method: Literal["edt", "brute"]
+) -> tuple[NDArray[np.float32], NDArray[np.float32], BoolGrid]:
+    """:func:`vortex_vectors` as separate (h, w) planes vx, vy and the valid mask."""
     br, bc = _nearest_offsets(blue, corridor, method)
     rr, rc = _nearest_offsets(red, corridor, method)
     h, w = corridor.shape
-    vectors = np.empty((h, w, 2), dtype=np.float32)
+    vx = np.empty((h, w), dtype=np.float32)
+    vy = np.empty((h, w), dtype=np.float32)
     valid = np.empty((h, w), dtype=bool)
     rows = max(_CHUNK_PX // max(w, 1), 1)
     for r in range(0, h, rows):  # row blocks that stay in the processor's cache
         b = slice(r, r + rows)
-        _vortex_block(br[b], bc[b], rr[b], rc[b], corridor[b], vectors[b], valid[b])
-    return vectors, valid
+        _vortex_block(br[b], bc[b], rr[b], rc[b], corridor[b], vx[b], vy[b], valid[b])
+    return vx, vy, valid
 
 
 def _vortex_block(
@@ -316,10 +325,11 @@ def _vortex_block(
     rr: NDArray[np.int32],
     rc: NDArray[np.int32],
     corridor: BoolGrid,
-    vectors: NDArray[np.float32],
+    vx: NDArray[np.float32],
+    vy: NDArray[np.float32],
     valid: BoolGrid,
 ) -> None:
-    """Fill ``vectors`` and ``valid`` of a block from the offsets to the nearest dyed pixels."""
+    """Fill ``vx``, ``vy`` and ``valid`` of a block from the offsets to the nearest dyed pixels."""
     opposing = (bc * rc + br * rr) <= 0
     # Squared distances; a dyed pixel itself (0, never in the corridor) gets 1 to stay finite.
     db2 = np.maximum(br * br + bc * bc, 1).astype(np.float32)
@@ -328,36 +338,41 @@ def _vortex_block(
     ir = 1.0 / (dr2 * np.sqrt(dr2))
     # -grad P = u_red / d_red^2 - u_blue / d_blue^2 = e_red / d_red^3 - e_blue / d_blue^3;
     # rotated by +90 degrees: v = (-n_y, n_x).
-    np.subtract(ib * br, ir * rr, out=vectors[..., 0])  # -n_y
-    np.subtract(ib * bc, ir * rc, out=vectors[..., 1])  # n_x
-    norm = np.hypot(vectors[..., 0], vectors[..., 1])
+    np.subtract(ib * br, ir * rr, out=vx)  # -n_y
+    np.subtract(ib * bc, ir * rc, out=vy)  # n_x
+    norm = np.hypot(vx, vy)
     np.logical_and(corridor, opposing, out=valid)
     valid &= norm > 0
     with np.errstate(divide="ignore", invalid="ignore"):
         scale = np.where(valid, 1.0 / norm, np.float32(0.0)).astype(np.float32)
-    vectors *= scale[..., None]
+    vx *= scale
+    vy *= scale
 
 
 def _smooth_unit(
-    vectors: NDArray[np.float32], valid: BoolGrid, sigma_px: float
-) -> tuple[NDArray[np.float32], BoolGrid]:
+    vx: NDArray[np.float32], vy: NDArray[np.float32], valid: BoolGrid, sigma_px: float
+) -> tuple[NDArray[np.float32], NDArray[np.float32], BoolGrid]:
     """Gaussian normalised convolution of a unit field over its valid pixels; unit result.
 
-    ``vectors`` is 0 off ``valid``, so the blur of the field is the weighted sum over the valid
+    The planes are 0 off ``valid``, so the blur of the field is the weighted sum over the valid
     pixels; its direction is that of the normalised convolution (the weight sum is a positive
     factor), and the result is rescaled to unit length.
     """
     ksize = 2 * int(np.ceil(3.0 * sigma_px)) + 1
-    blur: NDArray[np.float32] = np.asarray(
-        cv2.GaussianBlur(vectors, (ksize, ksize), sigma_px, borderType=cv2.BORDER_CONSTANT),
-        dtype=np.float32,
+    bx, by = (
+        np.asarray(
+            cv2.GaussianBlur(v, (ksize, ksize), sigma_px, borderType=cv2.BORDER_CONSTANT),
+            dtype=np.float32,
+        )
+        for v in (vx, vy)
     )
-    norm = np.hypot(blur[..., 0], blur[..., 1])
+    norm = np.asarray(cv2.magnitude(bx, by), dtype=np.float32)
     ok = valid & (norm > 1e-6)
     with np.errstate(divide="ignore", invalid="ignore"):
         scale = np.where(ok, 1.0 / norm, np.float32(0.0)).astype(np.float32)
-    blur *= scale[..., None]
-    return blur, ok
+    bx *= scale
+    by *= scale
+    return bx, by, ok
 
 
 def _analysed(
@@ -374,14 +389,16 @@ def _analysed(
 def _full_field(
     frame: GridFrame,
     window: tuple[int, int, int, int],
-    vectors: NDArray[np.floating],
+    vx: NDArray[np.float32],
+    vy: NDArray[np.float32],
     mask: BoolGrid,
 ) -> VectorField:
-    """Place a window's field (``vectors`` already 0 off ``mask``) into the full frame."""
+    """Place a window's field (planes already 0 off ``mask``) into the full frame."""
     r0, c0, h, w = window
     full = np.zeros(frame.shape + (2,), dtype=np.float32)
     full_mask = np.zeros(frame.shape, dtype=bool)
-    full[r0 : r0 + h, c0 : c0 + w] = vectors
+    full[r0 : r0 + h, c0 : c0 + w, 0] = vx
+    full[r0 : r0 + h, c0 : c0 + w, 1] = vy
     full_mask[r0 : r0 + h, c0 : c0 + w] = mask
     return VectorField(vectors=full, mask=full_mask, frame=frame)
 
@@ -454,12 +471,13 @@ def along_path_field(
             )
     window = _window(shape, corridor_px + 2.0)
     corridor, blue, red = dye_contours(shape, corridor_px=corridor_px, window=window)
-    vectors, valid = vortex_vectors(corridor, blue, red)
+    vx, vy, valid = _vortex_planes(corridor, blue, red, "edt")
     if smooth_m:
         sigma_px = _check_positive("smooth_m", smooth_m) / res
-        vectors, valid = _smooth_unit(vectors, valid, sigma_px)
-    vectors *= np.float32(length)
-    return _full_field(shape.frame, window, vectors, valid)
+        vx, vy, valid = _smooth_unit(vx, vy, valid, sigma_px)
+    vx *= np.float32(length)
+    vy *= np.float32(length)
+    return _full_field(shape.frame, window, vx, vy, valid)
 
 
 def toward_path_field(
