@@ -11,8 +11,11 @@ fixes at 15 Hz, ring and floor noise, wheel slip):
 
 Cross-track error: noise-free tracking log against the loop's exact centre line, time-weighted
 over moving samples, after the first 0.3 m. Then the full stack (simulator, beacon, field cache,
-schema controllers, plan sequencers, mission planner) on the AAL with 1, 5 and 20 robots for a
-fixed simulated time: real-time factor and peak memory.
+schema controllers, plan sequencers, mission planner, traffic manager) on the AAL with 1, 5, 10
+and 20 robots of the default scenario for a fixed simulated time: real-time factor (simulated
+seconds per wall second of the run), the control rates as scheduled on the executor, how many
+robots started an order (a fleet run is cut at a fixed time, so open orders fail then: that is
+expected, and their log lines are silenced here) and the process's peak memory so far.
 
 Run: ``.venv/bin/python bench/bench_tracking.py [--quick]``.
 """
@@ -20,6 +23,8 @@ Run: ``.venv/bin/python bench/bench_tracking.py [--quick]``.
 from __future__ import annotations
 
 import argparse
+import logging
+import math
 import resource
 import sys
 import time
@@ -30,6 +35,7 @@ from auranav.scenario.runner import FleetRun
 from auranav.scenario.spec import load_scenario, with_robot_count
 from auranav.schemas.config import SchemaConfig
 from auranav.schemas.line_follower import LineFollowerConfig
+from auranav.sim.config import SimConfig
 
 THESIS_STRAIGHT_MPS = 0.05 * 1.5 * 1.5
 """Straight-line speed of the thesis preset at speed_scale 1 (unit x clamp x (1.5 - 0))."""
@@ -37,6 +43,18 @@ THESIS_STRAIGHT_MPS = 0.05 * 1.5 * 1.5
 
 def peak_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def scheduled_rates(run: FleetRun) -> str:
+    """Return the tick rates of the first robot's jobs and the shared jobs, as scheduled."""
+    robot = run.scenario.robots[0].name
+    rates: dict[str, float] = {}
+    for job in run.rig.executor.jobs:
+        name = job.name.removeprefix(f"{robot}/")
+        if "/" in name or name in rates:
+            continue  # another robot's job
+        rates[name] = float(job.rate_hz)
+    return ", ".join(f"{name} {hz:g} Hz" for name, hz in rates.items())
 
 
 def main() -> int:
@@ -73,6 +91,12 @@ def main() -> int:
         "source of the schemas: their preset's perception (default: odometry + 15 Hz fixes "
         "with 3 mm noise; thesis: latest fix); the PID follower uses the floor sensors only"
     )
+    for name, cfg in (("default", default), ("thesis", thesis)):
+        print(
+            f"{name} preset rates: move-robot {1 / cfg.move_robot.period_s:g} Hz, move-to-target "
+            f"{1 / cfg.move_to_target.period_s:g} Hz, stay-on-path "
+            f"{1 / cfg.stay_on_path.period_s:g} Hz; sim step {1000 * SimConfig().rates.step_s:g} ms"
+        )
     print(
         f"{'controller':58s} {'speed m/s':>9s} {'xte mean mm':>11s} {'xte max mm':>10s} "
         f"{'wall s':>7s}"
@@ -101,19 +125,34 @@ def main() -> int:
         f"default / best PID: {a.xte.mean_mm / min(x.xte.mean_mm for x in c):.2f} "
         "(target <= 1)"
     )
-    print(
-        f"\nfull stack on the AAL, {fleet_s:g} s simulated each (sim step 10 ms; move-robot, "
-        "move-to-target, stay-on-path 100 Hz; wait-for-obstacle 25 Hz; plan sequencer and "
-        "mission planner 10 Hz):"
-    )
-    print(f"{'robots':>6s} {'wall s':>7s} {'real-time x':>11s} {'peak MB':>8s}")
     base = load_scenario("default")
-    for n in (1, 5, 20):
+    logging.getLogger("auranav").setLevel(logging.ERROR)  # time-limit failures are expected
+    header = False
+    for n in (1, 5, 10, 20):
         scenario = replace(with_robot_count(base, n), time_limit_s=fleet_s)
+        run = FleetRun(scenario)
+        if not header:
+            print(
+                f"\nfull stack on the AAL (default scenario), {fleet_s:g} s simulated each; "
+                f"rates as scheduled: {scheduled_rates(run)} (per robot: schemas, plan "
+                "sequencer, escape; shared: sim = one simulator step + sensor publishing)"
+            )
+            print(
+                f"{'robots':>6s} {'wall s':>7s} {'real-time x':>11s} {'target':>7s} "
+                f"{'robots with an order':>20s} {'orders done':>11s} {'peak MB':>8s}"
+            )
+            header = True
         start = time.perf_counter()
-        summary = FleetRun(scenario).run()
+        summary = run.run()
         wall = time.perf_counter() - start
-        print(f"{n:6d} {wall:7.1f} {summary.real_time_factor:11.1f} {peak_mb():8.0f}", flush=True)
+        started = {o.robot for o in summary.orders if math.isfinite(o.start_s)}
+        done = sum(o.status == "succeeded" for o in summary.orders)
+        target = {5: ">= 20", 10: ">= 10"}.get(n, "")
+        print(
+            f"{n:6d} {wall:7.1f} {summary.real_time_factor:11.1f} {target:>7s} "
+            f"{len(started):>14d} of {n:<3d} {done:11d} {peak_mb():8.0f}",
+            flush=True,
+        )
     return 0
 
 
