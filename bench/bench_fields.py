@@ -48,6 +48,7 @@ DEFAULT_WIDTH_M = 0.05
 """Our default corridor and band half-width."""
 SAMPLE = 1500
 REPEATS = 5
+BRUTE_REPEATS = 3
 TARGET_RATIO = 100.0
 TARGET_S = 1.0
 
@@ -101,10 +102,12 @@ def brute_force_seconds(
     ):
         q = np.argwhere(white)
         pick = q[rng.choice(len(q), size=min(SAMPLE, len(q)), replace=False)]
-        t0 = time.perf_counter()
-        for colour in colours:
-            nearest_feature(colour, pick, method="brute")
-        spent = time.perf_counter() - t0
+        spent = float("inf")
+        for _ in range(BRUTE_REPEATS):  # the least disturbed of a few runs, like the fast path
+            t0 = time.perf_counter()
+            for colour in colours:
+                nearest_feature(colour, pick, method="brute")
+            spent = min(spent, time.perf_counter() - t0)
         n_features = sum(int(c.sum()) for c in colours)
         evaluations += len(pick) * n_features
         spent_s += spent
@@ -113,7 +116,7 @@ def brute_force_seconds(
         lines.append(
             f"    {name:6s}: {len(q)} white px x {n_features} dyed px = "
             f"{len(q) * n_features:.3g} distance evaluations; a sample of {len(pick)} px took "
-            f"{spent:.3f} s -> extrapolated {extrapolated:.1f} s"
+            f"{spent:.3f} s (best of {BRUTE_REPEATS}) -> extrapolated {extrapolated:.1f} s"
         )
     return total_s, evaluations / spent_s, lines
 
