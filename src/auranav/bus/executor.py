@@ -358,8 +358,10 @@ class Executor:
         """Deliver, fire timers, tick every job due by now, deliver again."""
         self._spin_buses()
         now_ns = self.bus.clock.now_ns()
-        while self._heap and self._heap[0][0] <= now_ns:
-            _, _, job = heapq.heappop(self._heap)
+        heap = self._heap
+        pop, push = heapq.heappop, heapq.heappush
+        while heap and heap[0][0] <= now_ns:
+            _, _, job = pop(heap)
             if not job.active:
                 continue
             job.step()
@@ -368,7 +370,7 @@ class Executor:
             job.missed += following - job.index - 1
             job.index = following
             if job.active:
-                heapq.heappush(self._heap, (job.next_ns, job.order, job))
+                push(heap, (job.time_ns(following), job.order, job))
         self._spin_buses()
 
     def _spin_buses(self) -> None:
