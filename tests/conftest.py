@@ -15,8 +15,11 @@ _REPO = Path(__file__).resolve().parents[1]
 
 def _aal_data_dir() -> Path | None:
     """Return the shared AAL reference data folder (GPL-3.0, never copied into the repo)."""
-    candidates = [os.environ.get("AURANAV_AAL_DATA", ""), _REPO.parent / "shared" / "data" / "aal",
-                  "/work/shared/data/aal"]
+    candidates = [
+        os.environ.get("AURANAV_AAL_DATA", ""),
+        _REPO.parent / "shared" / "data" / "aal",
+        "/work/shared/data/aal",
+    ]
     for candidate in candidates:
         if candidate and (Path(candidate) / "aal" / "assembly_line.png").is_file():
             return Path(candidate)

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from schema_rig import TAG_POSITIONS_M
 
+from auranav.amiro.ring_sensor import ring_ticks_at
 from auranav.bus import topics
 from auranav.bus.executor import Executor
 from auranav.bus.messages import (
@@ -23,7 +24,6 @@ from auranav.schemas.config import SchemaConfig
 from auranav.schemas.controller import SchemaController
 from auranav.schemas.ids import SchemaId
 from auranav.schemas.messages import LegGoal, SchemaFeedback, SchemaResult
-from auranav.amiro.ring_sensor import ring_ticks_at
 from auranav.schemas.status import Status
 from auranav.services.beacon import Waypoint
 

@@ -1,8 +1,8 @@
 import pytest
 
+from auranav.amiro.ring_sensor import ring_ticks_at
 from auranav.schemas.config import SchemaConfig, WaitForObstacleConfig
 from auranav.schemas.obstacle_gate import ObstacleGate
-from auranav.amiro.ring_sensor import ring_ticks_at
 
 
 def ring(front=0.0, index=3):

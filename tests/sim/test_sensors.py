@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 from sim_floors import uniform_floor
 
+from auranav.amiro.ring_sensor import RING_RANGE_M, ring_response_ticks
 from auranav.sim.config import NoiseConfig, SimConfig
 from auranav.sim.floor_map import TagPosition
 from auranav.sim.floor_response import FLOOR_BLACK_TICKS, FLOOR_WHITE_TICKS, floor_shape
 from auranav.sim.obstacles import BoxObstacle
-from auranav.amiro.ring_sensor import RING_RANGE_M, ring_response_ticks
 from auranav.sim.robot_spec import RobotSpec
 from auranav.sim.simulator import AmiroSim
 

@@ -42,7 +42,9 @@ class GridFrame:
                 f"resolution must be a positive number of metres per pixel, got {self.resolution_m}"
             )
         if len(self.origin_m) != 2 or not np.all(np.isfinite(self.origin_m)):
-            raise InputError(f"origin must be two finite numbers (x, y) in metres, got {self.origin_m}")
+            raise InputError(
+                f"origin must be two finite numbers (x, y) in metres, got {self.origin_m}"
+            )
         object.__setattr__(self, "origin_m", (float(self.origin_m[0]), float(self.origin_m[1])))
 
     @property

@@ -35,6 +35,13 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from auranav.amiro.ring_sensor import (
+    RING_ANGLE_FACTOR,
+    RING_GAIN_TICKS_M2,
+    RING_HALF_CONE_RAD,
+    RING_OFFSET_TICKS,
+    RING_RANGE_M,
+)
 from auranav.errors import InputError
 from auranav.sim.amiro import AmiroBody
 from auranav.sim.collisions import CollisionEvent, Contact, find_contacts
@@ -45,13 +52,6 @@ from auranav.sim.floor_response import FloorResponse, floor_shape
 from auranav.sim.floor_sampler import FloorSampler
 from auranav.sim.obstacles import Obstacle, ObstacleArrays
 from auranav.sim.ray_cast import ray_box_distance, ray_circle_distance, ray_rectangle_exit_distance
-from auranav.amiro.ring_sensor import (
-    RING_ANGLE_FACTOR,
-    RING_GAIN_TICKS_M2,
-    RING_HALF_CONE_RAD,
-    RING_OFFSET_TICKS,
-    RING_RANGE_M,
-)
 from auranav.sim.robot_spec import RobotSpec
 from auranav.sim.schedule import RateSchedule
 from auranav.sim.tracking_log import TrackingLog
