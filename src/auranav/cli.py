@@ -16,7 +16,7 @@ from auranav import __version__
 from auranav.errors import AuranavError, UsageError
 
 COMMAND_MODULES: tuple[str, ...] = (
-    "auranav.commands.demo",
+    "auranav.commands.shapes",
     "auranav.commands.fields",
     "auranav.commands.run",
     "auranav.commands.world",

@@ -1,7 +1,4 @@
-"""``auranav demo``: for now, the path fields of the thesis's example shapes, as pictures.
-
-(The Assembly Line demo will replace this once the runtime exists.)
-"""
+"""``auranav shapes``: the path fields of the thesis's example shapes, as pictures."""
 
 from __future__ import annotations
 
@@ -15,12 +12,12 @@ from auranav.fields.path_image import line_mask
 from auranav.fields.path_shape import analyse_path
 from auranav.viz.field_pictures import write_field_panels, write_quiver
 
-DEMO_RESOLUTION_M = 0.0025
-"""Resolution of the demo shapes (that of the AAL maps), m/px."""
+SHAPES_RESOLUTION_M = 0.0025
+"""Resolution of the example shapes (that of the AAL maps), m/px."""
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
-    """Add the ``demo`` subcommand.
+    """Add the ``shapes`` subcommand.
 
     Parameters
     ----------
@@ -28,7 +25,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
         The top-level parser's subcommands.
     """
     p = subparsers.add_parser(
-        "demo",
+        "shapes",
         help="render the along/toward fields of the built-in example shapes",
         description="Render the HSV along- and toward-path fields (and quiver plots) of the "
         "thesis's example shapes (circle, rectangle, line, triangle) into a folder.",
@@ -43,7 +40,7 @@ def run(args: argparse.Namespace) -> int:
     Parameters
     ----------
     args : argparse.Namespace
-        Parsed arguments of ``auranav demo``.
+        Parsed arguments of ``auranav shapes``.
 
     Returns
     -------
@@ -55,7 +52,7 @@ def run(args: argparse.Namespace) -> int:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as error:
         raise InputError(f"cannot create output folder {out}: {error.strerror}") from error
-    res = DEMO_RESOLUTION_M
+    res = SHAPES_RESOLUTION_M
     for name in SHAPE_NAMES:
         shape_img = draw_example_shape(name, size_px=240, line_width_px=8, antialias=True)
         mask = line_mask(shape_img.image)

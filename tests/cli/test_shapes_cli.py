@@ -6,9 +6,9 @@ from auranav.cli import main
 from auranav.fields.example_shapes import SHAPE_NAMES
 
 
-def test_demo_renders_every_example_shape(tmp_path):
+def test_shapes_renders_every_example_shape(tmp_path):
     out = tmp_path / "out"
-    assert main(["demo", "--out", str(out)]) == 0
+    assert main(["shapes", "--out", str(out)]) == 0
     for name in SHAPE_NAMES:
         for kind in ("fields", "quiver"):
             picture = Image.open(out / f"{kind}_{name}.png")
