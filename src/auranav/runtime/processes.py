@@ -1,0 +1,292 @@
+"""Child processes of the runtime: start, watch the output, stop (terminate, then kill).
+
+A :class:`ManagedProcess` runs one command line in its own process group with stdout and
+stderr merged; a reader thread keeps the lines (and copies them to a log file if given), so a
+caller can wait for a line such as ``READY`` without blocking on a pipe. :meth:`ManagedProcess.stop`
+sends SIGTERM to the group, waits a grace period and then sends SIGKILL: nothing survives it.
+The launcher and the multi-process tests use this class alike.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import signal
+import subprocess
+import sys
+import threading
+import time
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import IO
+
+from auranav.errors import AuranavError
+
+DEFAULT_GRACE_S = 3.0
+"""Seconds a child gets between SIGTERM and SIGKILL."""
+MAX_KEPT_LINES = 10_000
+"""Output lines kept in memory per process (older ones are dropped)."""
+
+
+class ProcessError(AuranavError):
+    """A child process did not start, or ended or stayed silent where it should not.
+
+    Parameters
+    ----------
+    name : str
+        The child's name.
+    reason : str
+        What happened.
+    """
+
+    def __init__(self, name: str, reason: str) -> None:
+        super().__init__(f"process {name}: {reason}")
+        self.name = name
+        self.reason = reason
+
+
+def auranav_command(*args: str) -> list[str]:
+    """Return the command line that runs ``auranav ARGS`` with this interpreter.
+
+    Parameters
+    ----------
+    *args : str
+        The arguments after ``auranav``.
+
+    Returns
+    -------
+    list of str
+        ``[sys.executable, "-m", "auranav.cli", *args]``.
+    """
+    return [sys.executable, "-m", "auranav.cli", *args]
+
+
+class ManagedProcess:
+    """One child process with its output kept and a clean way to stop it.
+
+    Parameters
+    ----------
+    name : str
+        For messages and logs.
+    argv : sequence of str
+        The command line.
+    env : mapping or None
+        Extra environment variables (added to this process's environment).
+    log_path : Path or None
+        Also append every output line to this file.
+    """
+
+    def __init__(
+        self,
+        name: str,
+        argv: Sequence[str],
+        *,
+        env: Mapping[str, str] | None = None,
+        log_path: Path | None = None,
+    ) -> None:
+        self.name = name
+        self.argv = list(argv)
+        self.env = dict(env or {})
+        self.log_path = log_path
+        self._popen: subprocess.Popen[str] | None = None
+        self._lines: list[str] = []
+        self._condition = threading.Condition()
+        self._reader: threading.Thread | None = None
+        self._log: IO[str] | None = None
+
+    # --- life cycle -----------------------------------------------------------------------------
+
+    def start(self) -> ManagedProcess:
+        """Start the child (in a new process group).
+
+        Returns
+        -------
+        ManagedProcess
+            ``self``, for chaining.
+
+        Raises
+        ------
+        ProcessError
+            If it is already running or cannot be started.
+        """
+        if self._popen is not None and self._popen.poll() is None:
+            raise ProcessError(self.name, "already running")
+        env = {**os.environ, "PYTHONUNBUFFERED": "1", **self.env}
+        if self.log_path is not None:
+            self.log_path.parent.mkdir(parents=True, exist_ok=True)
+            self._log = self.log_path.open("a", encoding="utf-8")
+        try:
+            self._popen = subprocess.Popen(
+                self.argv,
+                stdout=subprocess.PIPE,
+                stderr=subprocess.STDOUT,
+                stdin=subprocess.DEVNULL,
+                text=True,
+                encoding="utf-8",
+                errors="replace",
+                env=env,
+                start_new_session=True,
+            )
+        except OSError as exc:
+            raise ProcessError(self.name, f"cannot start {self.argv[0]}: {exc}") from None
+        with self._condition:
+            self._lines.clear()
+        self._reader = threading.Thread(
+            target=self._read, args=(self._popen,), name=f"read-{self.name}", daemon=True
+        )
+        self._reader.start()
+        return self
+
+    @property
+    def pid(self) -> int | None:
+        """The child's process id (``None`` before :meth:`start`)."""
+        return None if self._popen is None else self._popen.pid
+
+    def alive(self) -> bool:
+        """Return whether the child runs.
+
+        Returns
+        -------
+        bool
+            True between start and exit.
+        """
+        return self._popen is not None and self._popen.poll() is None
+
+    def returncode(self) -> int | None:
+        """Return the exit code, or ``None`` while running (negative: killed by that signal).
+
+        Returns
+        -------
+        int or None
+            The code.
+        """
+        return None if self._popen is None else self._popen.poll()
+
+    def stop(self, grace_s: float = DEFAULT_GRACE_S) -> int | None:
+        """Send SIGTERM to the child's group, wait ``grace_s``, then SIGKILL; wait for the exit.
+
+        Parameters
+        ----------
+        grace_s : float
+            Seconds between SIGTERM and SIGKILL.
+
+        Returns
+        -------
+        int or None
+            The exit code (``None`` if never started).
+        """
+        if self._popen is None:
+            return None
+        if self._popen.poll() is None:
+            self._signal(signal.SIGTERM)
+            try:
+                self._popen.wait(timeout=grace_s)
+            except subprocess.TimeoutExpired:
+                self._signal(signal.SIGKILL)
+                self._popen.wait()
+        self._finish()
+        return self._popen.returncode
+
+    def kill(self) -> int | None:
+        """Send SIGKILL to the child's group at once (a crash, as ``kill -9``) and reap it.
+
+        Returns
+        -------
+        int or None
+            The exit code (``None`` if never started).
+        """
+        if self._popen is None:
+            return None
+        if self._popen.poll() is None:
+            self._signal(signal.SIGKILL)
+            self._popen.wait()
+        self._finish()
+        return self._popen.returncode
+
+    def terminate(self) -> None:
+        """Send SIGTERM to the child's group without waiting (see :meth:`stop`)."""
+        if self._popen is not None and self._popen.poll() is None:
+            self._signal(signal.SIGTERM)
+
+    def _signal(self, signum: int) -> None:
+        assert self._popen is not None
+        try:
+            os.killpg(self._popen.pid, signum)
+        except ProcessLookupError:
+            pass
+
+    def _finish(self) -> None:
+        if self._reader is not None:
+            self._reader.join(timeout=2.0)
+        if self._log is not None:
+            self._log.close()
+            self._log = None
+
+    # --- output ---------------------------------------------------------------------------------
+
+    def _read(self, popen: subprocess.Popen[str]) -> None:
+        assert popen.stdout is not None
+        for line in popen.stdout:
+            text = line.rstrip("\n")
+            if self._log is not None:
+                self._log.write(f"{text}\n")
+                self._log.flush()
+            with self._condition:
+                self._lines.append(text)
+                if len(self._lines) > MAX_KEPT_LINES:
+                    del self._lines[: len(self._lines) - MAX_KEPT_LINES]
+                self._condition.notify_all()
+        with self._condition:
+            self._condition.notify_all()
+
+    @property
+    def output(self) -> list[str]:
+        """The output lines so far (a copy)."""
+        with self._condition:
+            return list(self._lines)
+
+    def wait_for_line(self, pattern: str, timeout_s: float, *, start: int = 0) -> str:
+        """Return the first output line (from index ``start``) matching the regex ``pattern``.
+
+        Parameters
+        ----------
+        pattern : str
+            A regular expression searched in each line.
+        timeout_s : float
+            Longest wait in real seconds.
+        start : int
+            Index of the first line to consider.
+
+        Returns
+        -------
+        str
+            The matching line.
+
+        Raises
+        ------
+        ProcessError
+            If the child ends or ``timeout_s`` passes first (with its last lines).
+        """
+        regex = re.compile(pattern)
+        deadline = time.monotonic() + timeout_s
+        index = start
+        with self._condition:
+            while True:
+                while index < len(self._lines):
+                    if regex.search(self._lines[index]):
+                        return self._lines[index]
+                    index += 1
+                remaining = deadline - time.monotonic()
+                exited = self._popen is None or self._popen.poll() is not None
+                if exited and (self._reader is None or not self._reader.is_alive()):
+                    reason = f"ended (code {self.returncode()}) before printing /{pattern}/"
+                    break
+                if remaining <= 0:
+                    reason = f"printed no line matching /{pattern}/ within {timeout_s:g} s"
+                    break
+                self._condition.wait(min(remaining, 0.2))
+            tail = " | ".join(self._lines[-8:])
+        raise ProcessError(self.name, f"{reason}; last output: {tail or '(none)'}")
+
+    def __repr__(self) -> str:
+        return f"ManagedProcess({self.name!r}, pid={self.pid}, alive={self.alive()})"
