@@ -33,3 +33,15 @@ def aal_data() -> Path:
     if found is None:
         pytest.skip("shared AAL reference data not found (set AURANAV_AAL_DATA to shared/data/aal)")
     return found
+
+
+@pytest.fixture(autouse=True, scope="session")
+def _private_leg_cache(tmp_path_factory: pytest.TempPathFactory) -> object:
+    """Give the test session its own leg-field cache, so tests never read or fill ~/.cache."""
+    previous = os.environ.get("AURANAV_CACHE")
+    os.environ["AURANAV_CACHE"] = str(tmp_path_factory.mktemp("auranav-cache"))
+    yield None
+    if previous is None:
+        os.environ.pop("AURANAV_CACHE", None)
+    else:
+        os.environ["AURANAV_CACHE"] = previous
