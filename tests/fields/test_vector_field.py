@@ -76,3 +76,24 @@ def test_single_point_fast_path_matches_the_vectorised_path() -> None:
         one = np.array([field.at(p, method=method) for p in points])
         assert np.allclose(many, one, atol=1e-6), method
         assert np.any(np.abs(one) > 0)
+
+
+def test_plain_float_samplers_match_the_array_paths() -> None:
+    rng = np.random.default_rng(11)
+    vectors = rng.normal(size=(12, 9, 2)).astype(np.float32)
+    mask = rng.random((12, 9)) > 0.3
+    vectors[~mask] = 0.0
+    field = VectorField(vectors, mask, GridFrame(12, 9, 0.01, (0.2, -0.1)))
+    points = rng.uniform([0.18, -0.12], [0.31, 0.03], size=(400, 2))
+    many = field.at(points)
+    inside = field.contains(points)
+    for p, expected, on in zip(points, many, inside, strict=True):
+        x, y = float(p[0]), float(p[1])
+        got = field.at_xy(x, y)
+        assert isinstance(got, tuple) and all(isinstance(v, float) for v in got)
+        assert np.allclose(got, expected, atol=1e-6)
+        assert np.array_equal(field.at((x, y)), np.array(got))
+        assert field.contains_xy(x, y) is bool(on)
+    assert field.at_xy(float("nan"), 0.0) == (0.0, 0.0)
+    assert field.contains_xy(0.0, float("nan")) is False
+    assert 0 < inside.sum() < len(points)

@@ -49,6 +49,19 @@ class VectorField:
             raise InputError(f"frame shape {self.frame.shape} does not match mask {mask.shape}")
         object.__setattr__(self, "vectors", vectors.astype(np.float32, copy=False))
         object.__setattr__(self, "mask", mask.astype(np.bool_, copy=False))
+        frame = self.frame
+        # Plain-float constants of the one-point samplers (not a field: no effect on ==/repr).
+        object.__setattr__(
+            self,
+            "_xy_frame",
+            (
+                float(frame.origin_m[0]),
+                float(frame.origin_m[1]),
+                float(frame.resolution_m),
+                frame.height,
+                frame.width,
+            ),
+        )
 
     @property
     def nbytes(self) -> int:
@@ -154,46 +167,102 @@ class VectorField:
         return out[0] if single else out
 
     def _at_one(self, x: float, y: float, method: str) -> NDArray[np.float64]:
-        """Sample one world point; the same rules as the vectorised path of :meth:`at`."""
-        frame = self.frame
-        res = frame.resolution_m
-        h, w = frame.height, frame.width
-        col = (x - frame.origin_m[0]) / res - 0.5
-        row = h - 0.5 - (y - frame.origin_m[1]) / res
-        out = np.zeros(2, dtype=np.float64)
+        """Sample one world point as a (2,) array (the single-point path of :meth:`at`)."""
+        if method == "nearest":
+            cell = self._cell_xy(x, y)
+            if cell is None:
+                return np.zeros(2, dtype=np.float64)
+            return self.vectors[cell].astype(np.float64)
+        return np.array(self.at_xy(x, y), dtype=np.float64)
+
+    def _cell_xy(self, x: float, y: float) -> tuple[int, int] | None:
+        """Return the nearest cell (row, col) of a world point when it is inside the mask."""
+        x0, y0, res, h, w = self._xy_frame
+        col = (x - x0) / res - 0.5
+        row = h - 0.5 - (y - y0) / res
         if not (-0.5 <= row < h - 0.5 and -0.5 <= col < w - 0.5):
-            return out
+            return None  # also for NaN
         rn = min(max(round(row), 0), h - 1)
         cn = min(max(round(col), 0), w - 1)
+        return (rn, cn) if self.mask[rn, cn] else None
+
+    def contains_xy(self, x_m: float, y_m: float) -> bool:
+        """Return whether one world point falls into a cell where the field is defined.
+
+        The same rule as :meth:`contains`, for one point in plain floats (no array is made).
+
+        Parameters
+        ----------
+        x_m, y_m : float
+            World point in metres.
+
+        Returns
+        -------
+        bool
+        """
+        return self._cell_xy(x_m, y_m) is not None
+
+    def at_xy(self, x_m: float, y_m: float) -> tuple[float, float]:
+        """Sample the field bilinearly at one world point, in plain floats.
+
+        The same rules and values as :meth:`at` with ``method="bilinear"`` for one point, without
+        numpy's per-call overhead (what a control loop asks for: one point per tick).
+
+        Parameters
+        ----------
+        x_m, y_m : float
+            World point in metres.
+
+        Returns
+        -------
+        (float, float)
+            World-frame (vx, vy); (0, 0) off the grid and where the nearest cell is outside the
+            mask.
+        """
+        x0, y0, res, h, w = self._xy_frame
+        col = (x_m - x0) / res - 0.5
+        row = h - 0.5 - (y_m - y0) / res
+        if not (-0.5 <= row < h - 0.5 and -0.5 <= col < w - 0.5):
+            return (0.0, 0.0)  # also for NaN
         mask = self.mask
+        rn = min(max(round(row), 0), h - 1)
+        cn = min(max(round(col), 0), w - 1)
         if not mask[rn, cn]:
-            return out
-        vectors = self.vectors
-        if method == "nearest":
-            out[:] = vectors[rn, cn]
-            return out
+            return (0.0, 0.0)
+        item = self.vectors.item
         r0 = math.floor(row)
         c0 = math.floor(col)
+        r1 = r0 + 1
+        c1 = c0 + 1
         fr = row - r0
         fc = col - c0
+        # The four surrounding centres in a fixed order (the vectorised path's order, so the
+        # sums round alike); a neighbour counts when its weight is positive, it is on the grid
+        # and inside the mask.
         ax = ay = wsum = 0.0
-        for rr, cc, wt in (
-            (r0, c0, (1 - fr) * (1 - fc)),
-            (r0, c0 + 1, (1 - fr) * fc),
-            (r0 + 1, c0, fr * (1 - fc)),
-            (r0 + 1, c0 + 1, fr * fc),
-        ):
-            if wt > 0.0 and 0 <= rr < h and 0 <= cc < w and mask[rr, cc]:
-                vx, vy = vectors[rr, cc]
-                ax += wt * float(vx)
-                ay += wt * float(vy)
-                wsum += wt
+        wt = (1 - fr) * (1 - fc)
+        if wt > 0.0 and 0 <= r0 and 0 <= c0 and mask[r0, c0]:
+            ax += wt * item(r0, c0, 0)
+            ay += wt * item(r0, c0, 1)
+            wsum += wt
+        wt = (1 - fr) * fc
+        if wt > 0.0 and 0 <= r0 and c1 < w and mask[r0, c1]:
+            ax += wt * item(r0, c1, 0)
+            ay += wt * item(r0, c1, 1)
+            wsum += wt
+        wt = fr * (1 - fc)
+        if wt > 0.0 and r1 < h and 0 <= c0 and mask[r1, c0]:
+            ax += wt * item(r1, c0, 0)
+            ay += wt * item(r1, c0, 1)
+            wsum += wt
+        wt = fr * fc
+        if wt > 0.0 and r1 < h and c1 < w and mask[r1, c1]:
+            ax += wt * item(r1, c1, 0)
+            ay += wt * item(r1, c1, 1)
+            wsum += wt
         if wsum <= 0.0:  # exactly on the nearest centre with zero weight elsewhere
-            out[:] = vectors[rn, cn]
-            return out
-        out[0] = ax / wsum
-        out[1] = ay / wsum
-        return out
+            return (item(rn, cn, 0), item(rn, cn, 1))
+        return (ax / wsum, ay / wsum)
 
     def cropped(self, margin_px: int = 1) -> VectorField:
         """Return the field cut to the bounding box of its mask plus a margin.

@@ -147,8 +147,7 @@ class MoveToTarget(MotorSchema):
         if self._stop_tag is not None and self._crossbar():
             return self._succeed(WaypointAnswer(self._stop_tag, Waypoint.STOP, True, None))
         pose = self._pose.get().value
-        direction = leg.along.at((pose.x_m, pose.y_m))
-        dx, dy = float(direction[0]), float(direction[1])
+        dx, dy = leg.along.at_xy(pose.x_m, pose.y_m)
         norm = math.hypot(dx, dy)
         info = self._vectorfield.leg
         where = f"leg {info.index + 1}/{info.count} to tag {info.end_tag}" if info else "leg"

@@ -81,15 +81,13 @@ def along_curvature(
         undefined.
     """
     if here is None:
-        sample = field.at((x_m, y_m))
-        here = (float(sample[0]), float(sample[1]))
+        here = field.at_xy(x_m, y_m)
     hx, hy = here
     norm = math.hypot(hx, hy)
     if norm == 0.0:
         return 0.0
     # The field is 0 off the grid and outside its mask, so a zero sample ahead covers both.
-    ahead = field.at((x_m + lookahead_m * hx / norm, y_m + lookahead_m * hy / norm))
-    ax, ay = float(ahead[0]), float(ahead[1])
+    ax, ay = field.at_xy(x_m + lookahead_m * hx / norm, y_m + lookahead_m * hy / norm)
     if ax == 0.0 and ay == 0.0:
         return 0.0
     turn = wrap_angle(math.atan2(ay, ax) - math.atan2(hy, hx))

@@ -72,13 +72,11 @@ class StayOnPath(MotorSchema):
         if leg is None:
             return Status.RUNNING
         pose = self._pose.get().value
-        point = (pose.x_m, pose.y_m)
-        vector = leg.toward.at(point)
-        vx, vy = float(vector[0]), float(vector[1])
+        vx, vy = leg.toward.at_xy(pose.x_m, pose.y_m)
         key = self._vectorfield.leg.leg_key if self._vectorfield.leg else "?"
         # A nonzero sample lies inside the band (the field is 0 outside it); only a zero one
         # (outside, or exactly on the centre line) needs the mask test.
-        if vx == 0.0 and vy == 0.0 and not bool(leg.toward.contains(point)):
+        if vx == 0.0 and vy == 0.0 and not leg.toward.contains_xy(pose.x_m, pose.y_m):
             self.output = (0.0, 0.0)
             self.output_kind = ActionKind.INTERRUPT
             return self.fail(
