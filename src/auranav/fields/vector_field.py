@@ -9,7 +9,7 @@ like the full frame it came from.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
@@ -37,6 +37,8 @@ class VectorField:
     vectors: VectorGrid
     mask: BoolGrid
     frame: GridFrame
+    _xy_frame: tuple[float, float, float, int, int] = field(init=False, repr=False, compare=False)
+    """Plain-float constants of the one-point samplers: origin x, y, resolution, height, width."""
 
     def __post_init__(self) -> None:
         vectors = np.asarray(self.vectors)
@@ -50,7 +52,6 @@ class VectorField:
         object.__setattr__(self, "vectors", vectors.astype(np.float32, copy=False))
         object.__setattr__(self, "mask", mask.astype(np.bool_, copy=False))
         frame = self.frame
-        # Plain-float constants of the one-point samplers (not a field: no effect on ==/repr).
         object.__setattr__(
             self,
             "_xy_frame",
@@ -172,7 +173,7 @@ class VectorField:
             cell = self._cell_xy(x, y)
             if cell is None:
                 return np.zeros(2, dtype=np.float64)
-            return self.vectors[cell].astype(np.float64)
+            return np.array(self.vectors[cell], dtype=np.float64)
         return np.array(self.at_xy(x, y), dtype=np.float64)
 
     def _cell_xy(self, x: float, y: float) -> tuple[int, int] | None:
