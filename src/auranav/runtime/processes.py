@@ -16,7 +16,7 @@ import subprocess
 import sys
 import threading
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import IO
 
@@ -74,6 +74,8 @@ class ManagedProcess:
         Extra environment variables (added to this process's environment).
     log_path : Path or None
         Also append every output line to this file.
+    on_line : callable or None
+        Also called with every output line (in the reader thread), e.g. to echo it.
     """
 
     def __init__(
@@ -83,8 +85,10 @@ class ManagedProcess:
         *,
         env: Mapping[str, str] | None = None,
         log_path: Path | None = None,
+        on_line: Callable[[str], None] | None = None,
     ) -> None:
         self.name = name
+        self.on_line = on_line
         self.argv = list(argv)
         self.env = dict(env or {})
         self.log_path = log_path
@@ -231,6 +235,8 @@ class ManagedProcess:
             if self._log is not None:
                 self._log.write(f"{text}\n")
                 self._log.flush()
+            if self.on_line is not None:
+                self.on_line(text)
             with self._condition:
                 self._lines.append(text)
                 if len(self._lines) > MAX_KEPT_LINES:

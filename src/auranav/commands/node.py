@@ -1,0 +1,133 @@
+"""``auranav node KIND``: run one component of the fleet as a process on the zenoh bus."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from auranav.errors import UsageError
+
+
+def add_zenoh_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add ``--hub`` and ``--zenoh-config`` (shared by node, launch, order and status).
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The subcommand's parser.
+    """
+    parser.add_argument(
+        "--hub",
+        metavar="ENDPOINT",
+        help="zenoh endpoint of the hub (default $AURANAV_ZENOH_HUB or tcp/127.0.0.1:7477)",
+    )
+    parser.add_argument(
+        "--zenoh-config",
+        metavar="FILE",
+        help="zenoh JSON5 configuration file (default $AURANAV_ZENOH_CONFIG); replaces --hub",
+    )
+
+
+def zenoh_settings(args: argparse.Namespace):  # type: ignore[no-untyped-def]
+    """Return the ZenohSettings of ``--hub``/``--zenoh-config`` and the environment.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments with ``hub`` and ``zenoh_config``.
+
+    Returns
+    -------
+    ZenohSettings
+        Member settings.
+    """
+    from dataclasses import replace
+
+    from auranav.bus.zenoh_config import ZenohSettings
+
+    settings = ZenohSettings.from_env()
+    if args.hub:
+        settings = replace(settings, hub=args.hub)
+    if args.zenoh_config:
+        settings = replace(settings, config_file=Path(args.zenoh_config))
+    connect = tuple(getattr(args, "connect", None) or ())
+    if connect:
+        settings = replace(settings, connect=connect)
+    return settings
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """Add the ``node`` subcommand.
+
+    Parameters
+    ----------
+    subparsers : argparse subparsers action
+        The top-level parser's subcommands.
+    """
+    p = subparsers.add_parser(
+        "node",
+        help="run one component (hub, sim, controller, planner) as a process over zenoh",
+        description="Run one component of the fleet as a process on the zenoh bus: the hub "
+        "(zenoh router), the simulator on the wall clock, a robot's schema controller (all "
+        "motor schemas or --schemas a subset, e.g. one), or the mission planner with the plan "
+        "sequencers. Stops cleanly on SIGTERM or Ctrl-C.",
+    )
+    p.add_argument("kind", help="hub, sim, controller or planner")
+    p.add_argument("--scenario", default="default", help="built-in scenario or YAML file")
+    p.add_argument("--robots", type=int, metavar="N", help="robots amiro1..N")
+    p.add_argument("--seed", type=int, metavar="S", help="override the scenario's seed")
+    p.add_argument("--robot", metavar="R", help="the robot of a controller")
+    p.add_argument(
+        "--schemas", metavar="LIST", help="comma-separated schema ids a controller hosts"
+    )
+    p.add_argument("--speed", type=float, default=1.0, help="wall-clock speed factor (1)")
+    p.add_argument("--data-dir", default="data", help="the planner's order store directory")
+    p.add_argument("--name", help="node name (default from kind, robot and schemas)")
+    p.add_argument(
+        "--connect",
+        action="append",
+        metavar="ENDPOINT",
+        help="hub only: the hub of another machine to link to (repeatable)",
+    )
+    p.add_argument("--quiet", action="store_true", help="log warnings only")
+    add_zenoh_arguments(p)
+    p.set_defaults(handler=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the node until SIGTERM/SIGINT.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments.
+
+    Returns
+    -------
+    int
+        Exit code.
+    """
+    import logging
+
+    from auranav.runtime.node_host import configure_logging
+    from auranav.runtime.nodes import NODE_KINDS, NodeSpec, build_node
+
+    if args.kind not in NODE_KINDS:
+        raise UsageError(f"unknown node kind {args.kind!r}; kinds: {', '.join(NODE_KINDS)}")
+    if args.robots is not None and args.robots < 1:
+        raise UsageError(f"--robots must be >= 1, got {args.robots}")
+    configure_logging(logging.WARNING if args.quiet else logging.INFO)
+    schemas = tuple(s.strip() for s in args.schemas.split(",") if s.strip()) if args.schemas else ()
+    spec = NodeSpec(
+        kind=args.kind,
+        scenario=args.scenario,
+        robots=args.robots,
+        seed=args.seed,
+        robot=args.robot,
+        schemas=schemas,
+        speed=args.speed,
+        data_dir=Path(args.data_dir),
+        name=args.name,
+    )
+    host = build_node(spec, zenoh_settings(args))
+    return host.run()

@@ -1,0 +1,14 @@
+# A fleet of the default scenario's robots, one process per component, on this machine only.
+#   auranav launch src/auranav/runtime/launch/fleet.yaml      (Ctrl-C stops everything)
+#   auranav order amiro1 "Stock 2"                            (in another terminal)
+#   auranav status
+scenario: realtime.yaml
+speed: 1.0
+data_dir: ../../../../data
+grace_s: 3
+machines:
+  local: {hub: tcp/127.0.0.1:7477}
+nodes:
+  - {kind: sim}
+  - {kind: planner}
+  - {kind: controller, robot: all}

@@ -1,0 +1,216 @@
+"""Start a fleet from a launch file, keep the hub, stop everything cleanly.
+
+:class:`Launcher` is the hub of its machine (a zenoh router in this process), starts each node
+as ``auranav node KIND ...`` (a :class:`~auranav.runtime.processes.ManagedProcess` with its log
+in ``log_dir/<node>.log``, echoed with a prefix), waits for every ``READY`` line, then watches:
+a child that ends is reported (and started again when ``restart`` is on). On SIGINT or SIGTERM
+it sends SIGTERM to every child, waits the grace period, SIGKILLs what is left, and closes the
+hub. Nothing survives it.
+"""
+
+from __future__ import annotations
+
+import logging
+import signal
+import sys
+import threading
+from pathlib import Path
+from types import FrameType
+
+from auranav.bus.codec import Codec
+from auranav.bus.zenoh_liveliness import AliveEvent
+from auranav.bus.zenoh_transport import ZenohTransport
+from auranav.runtime.launch_file import LaunchFile
+from auranav.runtime.nodes import NodeSpec
+from auranav.runtime.processes import ManagedProcess, ProcessError, auranav_command
+from auranav.runtime.registry import runtime_registry
+
+READY_TIMEOUT_S = 60.0
+"""Longest wait for a node's ``READY`` line."""
+WATCH_PERIOD_S = 0.2
+"""How often the launcher checks its children."""
+
+_log = logging.getLogger(__name__)
+
+
+def node_command(spec: NodeSpec, hub: str) -> list[str]:
+    """Return the command line of one node.
+
+    Parameters
+    ----------
+    spec : NodeSpec
+        The node.
+    hub : str
+        The hub endpoint it connects to.
+
+    Returns
+    -------
+    list of str
+        ``python -m auranav.cli node KIND ...``.
+    """
+    args = ["node", spec.kind, "--scenario", spec.scenario, "--hub", hub]
+    args += ["--speed", repr(spec.speed), "--name", spec.node_name]
+    if spec.robots is not None:
+        args += ["--robots", str(spec.robots)]
+    if spec.seed is not None:
+        args += ["--seed", str(spec.seed)]
+    if spec.robot is not None:
+        args += ["--robot", spec.robot]
+    if spec.schemas:
+        args += ["--schemas", ",".join(spec.schemas)]
+    if spec.kind == "planner":
+        args += ["--data-dir", str(spec.data_dir)]
+    return auranav_command(*args)
+
+
+def member_endpoint(hub: str) -> str:
+    """Return the endpoint local nodes use to reach a hub listening on ``hub``.
+
+    Parameters
+    ----------
+    hub : str
+        The hub's listen endpoint (``0.0.0.0`` means every interface).
+
+    Returns
+    -------
+    str
+        The same endpoint with a wildcard address replaced by ``127.0.0.1``.
+    """
+    return hub.replace("0.0.0.0", "127.0.0.1").replace("[::]", "127.0.0.1")
+
+
+class Launcher:
+    """Run the nodes of one machine of a launch file (see the module docstring).
+
+    Parameters
+    ----------
+    launch : LaunchFile
+        The parsed file.
+    machine : str
+        The profile to start here.
+    log_dir : Path
+        Where each node's log goes.
+    restart : bool
+        Start a node again when it ends on its own.
+    echo : bool
+        Copy every child's output to stdout, prefixed with its name.
+    """
+
+    def __init__(
+        self,
+        launch: LaunchFile,
+        machine: str,
+        *,
+        log_dir: Path,
+        restart: bool = False,
+        echo: bool = True,
+    ) -> None:
+        self.launch = launch
+        self.machine = launch.machines[machine] if machine in launch.machines else None
+        self.specs = launch.nodes_of(machine)
+        self.log_dir = Path(log_dir)
+        self.restart = restart
+        self.echo = echo
+        self.children: list[ManagedProcess] = []
+        self._stop = threading.Event()
+        self._hub: ZenohTransport | None = None
+
+    def request_stop(self) -> None:
+        """Make :meth:`run` shut the fleet down (safe from a signal handler)."""
+        self._stop.set()
+
+    def _on_signal(self, signum: int, frame: FrameType | None) -> None:
+        self.request_stop()
+
+    def start(self) -> None:
+        """Open the hub and start every node, waiting for each one's ``READY``.
+
+        Raises
+        ------
+        ProcessError
+            If a node fails to start (everything started so far is stopped again).
+        """
+        assert self.machine is not None
+        settings = self.machine.settings
+        self._hub = ZenohTransport.open(settings, Codec(runtime_registry()), sender="launcher")
+        self._hub.watch_alive(self._log_alive)
+        hub = member_endpoint(settings.hub)
+        _log.info("hub on %s; starting %d node(s)", settings.hub, len(self.specs))
+        try:
+            for spec in self.specs:
+                child = ManagedProcess(
+                    spec.node_name,
+                    node_command(spec, hub),
+                    log_path=self.log_dir / f"{spec.node_name}.log",
+                    on_line=self._echo(spec.node_name) if self.echo else None,
+                )
+                self.children.append(child)
+                child.start()
+            for child in self.children:
+                child.wait_for_line(r"^READY ", READY_TIMEOUT_S)
+        except BaseException:
+            self.stop()
+            raise
+        _log.info("fleet up: %s", ", ".join(c.name for c in self.children))
+
+    def _echo(self, name: str):  # type: ignore[no-untyped-def]
+        def echo(line: str) -> None:
+            sys.stdout.write(f"[{name}] {line}\n")
+            sys.stdout.flush()
+
+        return echo
+
+    def _log_alive(self, event: AliveEvent) -> None:
+        _log.info("component %s %s", event.component, "up" if event.alive else "DOWN")
+
+    def watch(self) -> None:
+        """Until a stop is requested: report children that end, restart them if asked."""
+        while not self._stop.wait(WATCH_PERIOD_S):
+            if self._hub is not None:
+                self._hub.deliver()
+            for child in self.children:
+                code = child.returncode()
+                if code is None or getattr(child, "_reported", False):
+                    continue
+                _log.warning("node %s ended with code %s", child.name, code)
+                child._reported = True  # type: ignore[attr-defined]
+                if self.restart:
+                    _log.info("restarting %s", child.name)
+                    child._reported = False  # type: ignore[attr-defined]
+                    child.start()
+
+    def stop(self) -> None:
+        """SIGTERM every child, SIGKILL what is left after the grace period, close the hub."""
+        for child in self.children:
+            child.terminate()
+        for child in self.children:
+            code = child.stop(self.launch.grace_s)
+            _log.info("node %s stopped (code %s)", child.name, code)
+        if self._hub is not None:
+            self._hub.close()
+            self._hub = None
+
+    def run(self) -> int:
+        """Start, watch until SIGINT/SIGTERM, stop.
+
+        Returns
+        -------
+        int
+            0 after a clean shutdown, 1 if a node failed to start.
+        """
+        previous = {
+            signum: signal.signal(signum, self._on_signal)
+            for signum in (signal.SIGTERM, signal.SIGINT)
+        }
+        try:
+            try:
+                self.start()
+            except ProcessError as exc:
+                _log.error("%s", exc)
+                return 1
+            self.watch()
+            return 0
+        finally:
+            self.stop()
+            for signum, handler in previous.items():
+                signal.signal(signum, handler)
