@@ -20,6 +20,10 @@ COMMAND_MODULES: tuple[str, ...] = (
     "auranav.commands.fields",
     "auranav.commands.run",
     "auranav.commands.world",
+    "auranav.commands.node",
+    "auranav.commands.launch",
+    "auranav.commands.order",
+    "auranav.commands.status",
 )
 """The subcommand modules, in the order ``auranav --help`` lists them."""
 
