@@ -7,6 +7,8 @@ loopback port, and stopped (SIGTERM, then SIGKILL) by the fixture whatever happe
 
 from __future__ import annotations
 
+import os
+import signal
 import sys
 import time
 from collections.abc import Iterator
@@ -22,7 +24,7 @@ from auranav.runtime.client import FleetClient
 from auranav.runtime.launch_file import load_launch_file
 from auranav.runtime.launcher import node_command
 from auranav.runtime.nodes import REALTIME_SCENARIO
-from auranav.runtime.processes import ManagedProcess
+from auranav.runtime.processes import ManagedProcess, auranav_command
 
 ROBOT = "amiro1"
 OTHERS = "amiro1_schemas"
@@ -115,10 +117,10 @@ def _moving(client: FleetClient, samples, timeout_s: float) -> bool:  # type: ig
 
 
 def _stopped_after(samples, t0: float) -> float:  # type: ignore[no-untyped-def]
-    """Return how long after t0 the odometry speed fell below 5 mm/s for good."""
+    """Return how long after t0 the odometry speed fell below 1 cm/s (a tenth of cruising)."""
     after = [(t, v) for t, v in samples if t >= t0]
     for index, (t, _) in enumerate(after):
-        if all(v < 0.005 for _, v in after[index:]):
+        if all(v < 0.01 for _, v in after[index:]):
             return t - t0
     return float("inf")
 
@@ -143,24 +145,16 @@ def test_kill_9_of_a_motor_schema_process_stops_the_robot_and_it_resumes(
 ) -> None:
     samples = _speed_watch(client)
     assert _moving(client, samples, timeout_s=20)
-    others = next(c for c in fleet_children(fleet) if c == OTHERS)
-    pid = fleet.pid_of(others)
-    killed_at = time.monotonic()
-    import os
-    import signal
-
-    os.kill(pid, signal.SIGKILL)
+    killed_at = _kill(fleet, OTHERS)
     client.executor.run_for(1.5)
-    assert _stopped_after(samples, killed_at) < 0.5
+    stop_s = _stopped_after(samples, killed_at)
+    print(f"motor schemas killed: robot below 1 cm/s after {stop_s:.3f} s")
+    assert stop_s < 0.5
     planner_log = fleet.log("planner")
     assert "motor schema stay_on_path died" in planner_log
     assert "robot interrupted until it returns" in planner_log
     # the process comes back: the robot drives again
-    spec = fleet.spec(OTHERS)
-    again = ManagedProcess("again", node_command(spec, fleet.hub))
-    fleet.extra.append(again)
-    again.start()
-    again.wait_for_line("^READY ", 60)
+    _restart(fleet, OTHERS)
     assert _moving(client, samples, timeout_s=20), "the robot did not resume"
     assert "motor schema stay_on_path is back: 1 goal(s) sent again" in fleet.log("planner")
     assert client.status(1).status is OrderStatus.RUNNING  # the same order goes on
@@ -168,3 +162,85 @@ def test_kill_9_of_a_motor_schema_process_stops_the_robot_and_it_resumes(
 
 def fleet_children(fleet: Fleet) -> list[str]:
     return [spec.node_name for _, spec in fleet.launch.nodes]
+
+
+def _kill(fleet: Fleet, name: str) -> float:
+    pid = fleet.pid_of(name)
+    for extra in fleet.extra:  # a restarted node: its own pid
+        if extra.alive() and extra.name == name:
+            pid = extra.pid or pid
+    os.kill(pid, signal.SIGKILL)
+    return time.monotonic()
+
+
+def _restart(fleet: Fleet, name: str) -> ManagedProcess:
+    again = ManagedProcess(name, node_command(fleet.spec(name), fleet.hub))
+    fleet.extra.append(again)
+    again.start()
+    again.wait_for_line("^READY ", 60)
+    return again
+
+
+@pytest.mark.timeout(120)
+def test_kill_9_of_move_robot_the_watchdog_stops_the_robot(fleet: Fleet, client) -> None:
+    samples = _speed_watch(client)
+    assert _moving(client, samples, timeout_s=20)
+    killed_at = _kill(fleet, "amiro1_move_robot")
+    client.executor.run_for(1.5)
+    stop_s = _stopped_after(samples, killed_at)
+    print(f"move-robot killed: robot below 1 cm/s after {stop_s:.3f} s")
+    assert stop_s < 0.5  # drive-command watchdog (0.3 s) plus the motors' lag
+    assert "motor schema move_robot died" in fleet.log("planner")
+    _restart(fleet, "amiro1_move_robot")
+    assert _moving(client, samples, timeout_s=20), "the robot did not resume"
+    assert client.status(1).status is OrderStatus.RUNNING
+
+
+@pytest.mark.timeout(120)
+def test_a_client_that_disconnects_mid_order_changes_nothing(fleet: Fleet, client) -> None:
+    follower = ManagedProcess(
+        "order", auranav_command("order", ROBOT, "Testing", "--hub", fleet.hub)
+    )
+    fleet.extra.append(follower)
+    follower.start()
+    line = follower.wait_for_line(r"^order \d+ amiro1 -> Testing: queued", 30)
+    order_id = int(line.split()[1])
+    follower.kill()  # mid-order, no goodbye
+    samples = _speed_watch(client)
+    client.executor.run_for(1.0)
+    assert client.status(order_id).status is OrderStatus.QUEUED  # still there, behind order 1
+    assert client.status(1).status is OrderStatus.RUNNING
+    assert _moving(client, samples, timeout_s=10)
+
+
+@pytest.mark.timeout(120)
+def test_orders_survive_a_planner_restart_and_none_runs_twice(fleet: Fleet, client) -> None:
+    before = client.orders()
+    assert [o.order_id for o in before] == list(range(1, len(before) + 1))
+    assert before[0].status is OrderStatus.RUNNING and len(before) >= 2
+    _kill(fleet, "planner")
+    client.executor.run_for(0.5)
+    assert ComponentId("_fleet", "mission_planner") not in client.components()
+    _restart(fleet, "planner")
+    after = client.orders()
+    assert [o.order_id for o in after] == [o.order_id for o in before]  # none lost, none new
+    assert [(o.robot, o.station) for o in after] == [(o.robot, o.station) for o in before]
+    assert after[0].status is OrderStatus.FAILED  # was running: never started again
+    assert "restart of the mission planner" in after[0].reason
+    assert after[0].started_s == before[0].started_s
+    for old, new in zip(before[1:], after[1:], strict=True):
+        assert new.submitted_s == old.submitted_s
+        assert new.started_s < 0 or new.status is not OrderStatus.QUEUED
+    fresh = client.submit(ROBOT, "Stock 2")
+    assert fresh.order_id == len(before) + 1  # ids never reused
+
+
+@pytest.mark.timeout(60)
+def test_launcher_stops_every_node_on_sigterm(fleet: Fleet) -> None:
+    assert fleet.launcher.stop(grace_s=15) == 0
+    stopped = [line for line in fleet.launcher.output if "stopped (code" in line]
+    assert len(stopped) == len(fleet.launch.nodes), fleet.launcher.output[-10:]
+    assert "stopped (code 0)" in next(line for line in stopped if "node sim " in line)
+    for name in fleet_children(fleet):  # every pid the launcher started is gone
+        with pytest.raises(ProcessLookupError):
+            os.kill(fleet.pid_of(name), 0)

@@ -164,12 +164,15 @@ def load_launch_file(path: Path) -> LaunchFile:
         if not isinstance(connect, list):
             raise InputError(f"{where}: connect must be a list of endpoints")
         config = entry.get("zenoh_config")
-        settings = ZenohSettings(
-            hub=str(entry.get("hub", DEFAULT_HUB_ENDPOINT)),
-            role="hub",
-            connect=tuple(str(c) for c in connect),
-            config_file=None if config is None else base / str(config),
-        )
+        try:
+            settings = ZenohSettings(
+                hub=str(entry.get("hub", DEFAULT_HUB_ENDPOINT)),
+                role="hub",
+                connect=tuple(str(c) for c in connect),
+                config_file=None if config is None else base / str(config),
+            )
+        except InputError as exc:
+            raise InputError(f"{where}: {exc}") from None
         machines[str(name)] = MachineProfile(str(name), settings)
     items = data.get("nodes")
     if not isinstance(items, list) or not items:

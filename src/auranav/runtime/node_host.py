@@ -4,8 +4,8 @@ A :class:`NodeHost` opens the zenoh transport (a hub or a member, see
 :mod:`auranav.bus.zenoh_config`), builds the bus on a :class:`~auranav.bus.clock.WallClock`
 and an executor; the node kind adds its components and liveliness tokens, then
 :meth:`NodeHost.run` spins until SIGTERM or SIGINT and closes everything (the tokens vanish,
-so the others see the component go). It prints one ``READY <name> pid <pid>`` line once it spins, for
-launchers and tests.
+so the others see the component go). It prints one ``READY <name> pid <pid>`` line once it
+spins, for launchers and tests.
 
 Time: every process uses ``WallClock(speed, start_ns=0)`` by default, i.e. the machine's
 monotonic clock (times ``speed``), so stamps of processes on one machine compare without any

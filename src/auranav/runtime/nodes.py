@@ -247,12 +247,15 @@ class SchemaSubset(SchemaController):
         for schema_id, schema in self.schemas.items():
             self.jobs.append(
                 executor.add(
-                    partial(self.tick, schema_id),
+                    partial(self._tick_quietly, schema_id),
                     rate_hz=1.0 / schema.period_s,
                     name=f"{self.robot}/{schema_id.value}",
                 )
             )
         return self.jobs
+
+    def _tick_quietly(self, schema_id: SchemaId) -> None:
+        self.tick(schema_id)
 
 
 def _field_server(scenario: Scenario) -> FieldServer:

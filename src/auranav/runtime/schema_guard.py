@@ -106,14 +106,14 @@ class SchemaGuard:
             self._seen.add(name)
             if name in self.down:
                 self.down.discard(name)
-                goals = list(self._goals[name].values())
-                for goal in goals:
+                held = list(self._goals[name].values())
+                for goal in held:
                     self._resend[name].publish(ActionGoal(goal.goal_id, goal.goal, now))
                 _log.warning(
                     "%s: motor schema %s is back: %d goal(s) sent again",
                     self.robot,
                     name,
-                    len(goals),
+                    len(held),
                 )
                 if not self.down:
                     self._actions.publish(

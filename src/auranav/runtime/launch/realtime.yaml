@@ -11,8 +11,8 @@ dwell_s: 5
 preset:
   name: default
   overrides:
-    perception: {max_ring_age_s: 0.6, max_floor_age_s: 0.6, max_rfid_age_s: 0.8,
-                 max_odom_age_s: 0.6, max_fix_age_s: 0.8}
+    perception: {max_ring_age_s: 1.0, max_floor_age_s: 1.0, max_rfid_age_s: 1.0,
+                 max_odom_age_s: 1.0, max_fix_age_s: 1.0}
 robots:
   - {name: amiro1, station: Stock 1}
   - {name: amiro2, station: Testing}

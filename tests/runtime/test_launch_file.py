@@ -1,0 +1,77 @@
+"""Launch files: parsing, expansion of 'robot: all', errors naming the file and entry."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from auranav.errors import InputError
+from auranav.runtime.launch_file import load_launch_file
+from auranav.runtime.launcher import member_endpoint, node_command
+from auranav.runtime.nodes import REALTIME_SCENARIO
+
+
+def _write(tmp_path: Path, text: str) -> Path:
+    path = tmp_path / "fleet.yaml"
+    path.write_text(text)
+    return path
+
+
+def test_the_shipped_launch_file_expands_one_controller_per_robot() -> None:
+    launch = load_launch_file(REALTIME_SCENARIO.parent / "fleet.yaml")
+    names = [spec.node_name for spec in launch.nodes_of("local")]
+    assert names == [
+        "sim",
+        "planner",
+        "amiro1_controller",
+        "amiro2_controller",
+        "amiro3_controller",
+    ]
+    planner = launch.nodes_of("local")[1]
+    command = node_command(planner, "tcp/127.0.0.1:7477")
+    assert command[1:4] == ["-m", "auranav.cli", "node"]
+    assert "--data-dir" in command and command[command.index("--hub") + 1].endswith(":7477")
+
+
+def test_machines_and_subsets(tmp_path: Path) -> None:
+    path = _write(
+        tmp_path,
+        "scenario: default\nrobots: 2\nspeed: 2\n"
+        "machines:\n  pc: {hub: 'tcp/0.0.0.0:7600', connect: ['tcp/10.0.0.2:7600']}\n"
+        "  bot: {}\n"
+        "nodes:\n  - {kind: sim, machine: pc}\n"
+        "  - {kind: controller, robot: amiro2, schemas: [move_robot], machine: bot}\n",
+    )
+    launch = load_launch_file(path)
+    assert [s.node_name for s in launch.nodes_of("pc")] == ["sim"]
+    (bot,) = launch.nodes_of("bot")
+    assert bot.node_name == "amiro2_move_robot" and bot.speed == 2.0
+    assert launch.machines["pc"].settings.connect == ("tcp/10.0.0.2:7600",)
+    assert member_endpoint("tcp/0.0.0.0:7600") == "tcp/127.0.0.1:7600"
+    with pytest.raises(InputError, match="no machine 'x'"):
+        launch.nodes_of("x")
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("nodes: []\n", "nodes must be a non-empty list"),
+        ("nodes:\n  - {kind: hub}\n", "node 1: kind must be one of"),
+        ("nodes:\n  - {kind: controller}\n", "node 1: a controller node needs --robot"),
+        ("nodes:\n  - {kind: sim, colour: red}\n", "node 1: unknown key 'colour'"),
+        ("nodes:\n  - {kind: sim, machine: moon}\n", "unknown machine 'moon'"),
+        ("nodes:\n  - {kind: sim}\n  - {kind: sim}\n", "two nodes are named 'sim'"),
+        (
+            "nodes:\n  - {kind: controller, robot: amiro1, schemas: [fly]}\n",
+            "unknown schema 'fly'",
+        ),
+        ("robots: 0\nnodes:\n  - {kind: sim}\n", "robots must be a positive integer"),
+        ("machines:\n  a: {hub: 'nowhere'}\nnodes:\n  - {kind: sim}\n", "tcp/HOST:PORT"),
+        ("- just a list\n", "must be a mapping"),
+    ],
+)
+def test_bad_launch_files(tmp_path: Path, text: str, message: str) -> None:
+    with pytest.raises(InputError, match=message) as info:
+        load_launch_file(_write(tmp_path, text))
+    assert "fleet.yaml" in str(info.value) or "mapping" in str(info.value)
