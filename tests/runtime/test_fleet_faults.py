@@ -174,7 +174,9 @@ def _kill(fleet: Fleet, name: str) -> float:
 
 
 def _restart(fleet: Fleet, name: str) -> ManagedProcess:
-    again = ManagedProcess(name, node_command(fleet.spec(name), fleet.hub))
+    # niced: the start-up burst (imports, route graph) must not starve the running fleet's
+    # real-time processes on a small shared machine
+    again = ManagedProcess(name, ["nice", "-n", "15", *node_command(fleet.spec(name), fleet.hub)])
     fleet.extra.append(again)
     again.start()
     again.wait_for_line("^READY ", 60)
@@ -199,7 +201,8 @@ def test_kill_9_of_move_robot_the_watchdog_stops_the_robot(fleet: Fleet, client)
 @pytest.mark.timeout(120)
 def test_a_client_that_disconnects_mid_order_changes_nothing(fleet: Fleet, client) -> None:
     follower = ManagedProcess(
-        "order", auranav_command("order", ROBOT, "Testing", "--hub", fleet.hub)
+        "order",
+        ["nice", "-n", "15", *auranav_command("order", ROBOT, "Testing", "--hub", fleet.hub)],
     )
     fleet.extra.append(follower)
     follower.start()
