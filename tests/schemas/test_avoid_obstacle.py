@@ -34,3 +34,145 @@ def test_publishes_world_frame_avoidance_right_of_front_left_left_of_front_right
     schema.tick()
     rig.spin()
     assert (out[-1].x_mps, out[-1].y_mps) == pytest.approx((0.02 * forward[0], 0.02 * forward[1]))
+
+
+def front(ticks_4):
+    return [0, 0, 0, 0, ticks_4, 0, 0, 0]
+
+
+def test_guard_stops_releases_with_hysteresis_and_fails_when_blocked(rig):
+    from auranav.amiro.ring_sensor import ring_ticks_at
+
+    cfg = SchemaConfig.preset("default")
+    av = cfg.avoid_obstacle
+    stop, release = ring_ticks_at(av.stop_distance_m), ring_ticks_at(av.release_distance_m)
+    between = 0.5 * (stop + release)
+    out = rig.capture(topics.interconnection(ROBOT), MotorAction)
+    schema = AvoidObstacle(ROBOT, cfg)
+    schema.attach(rig.bus)
+    schema.start()
+    timeout = av.blocked_timeout_s
+    script = [  # time, sensor-4 ticks, blocked and kind sent after the tick, status
+        (0.00, 0, False, ActionKind.COMMON, Status.RUNNING),
+        (0.04, stop + 1, True, ActionKind.INTERRUPT, Status.RUNNING),
+        (0.08, between, True, ActionKind.INTERRUPT, Status.RUNNING),  # hysteresis: still held
+        (0.12, release - 5, False, ActionKind.COMMON, Status.RUNNING),  # released
+        (0.16, between, False, ActionKind.COMMON, Status.RUNNING),  # no chatter
+        (1.00, stop + 1, True, ActionKind.INTERRUPT, Status.RUNNING),
+        (1.00 + timeout - 0.04, stop + 50, True, ActionKind.INTERRUPT, Status.RUNNING),
+        (1.00 + timeout, stop + 50, False, ActionKind.INTERRUPT, Status.FAILURE),  # ended
+    ]
+    for t, ticks, blocked, kind, status in script:
+        rig.at(t)
+        rig.pose(0.5, 0.5, 0.0)
+        rig.ring(front(ticks))
+        assert rig.tick(schema) is status, t
+        assert schema.blocked is blocked, t
+        assert out[-1].kind is kind, t
+        if kind is ActionKind.INTERRUPT:
+            assert (out[-1].x_mps, out[-1].y_mps) == (0.0, 0.0)
+            assert schema.feedback_message.startswith("blocked: front ring"), t
+    assert schema.status is Status.FAILURE
+    assert schema.failure_reason.startswith("blocked: front ring ")
+    assert f"closer than {av.stop_distance_m:.3f} m), stopped for {timeout:.1f} s" in (
+        schema.failure_reason
+    )
+    assert schema.failure_reason.endswith("no way round inside the band")
+    # failed: nothing releases move-robot's latch (the plan sequencer stops everything)
+    assert out[-1].kind is ActionKind.INTERRUPT
+
+
+def test_cancel_while_held_releases_move_robots_latch(rig):
+    from auranav.amiro.ring_sensor import ring_ticks_at
+
+    cfg = SchemaConfig.preset("default")
+    out = rig.capture(topics.interconnection(ROBOT), MotorAction)
+    schema = AvoidObstacle(ROBOT, cfg)
+    schema.attach(rig.bus)
+    schema.start()
+    rig.pose(0.5, 0.5, 0.0)
+    rig.ring(front(ring_ticks_at(cfg.avoid_obstacle.stop_distance_m) + 10))
+    assert rig.tick(schema) is Status.RUNNING
+    assert out[-1].kind is ActionKind.INTERRUPT
+    schema.stop()
+    rig.spin()
+    assert schema.status is Status.INVALID
+    assert out[-1].kind is ActionKind.COMMON and (out[-1].x_mps, out[-1].y_mps) == (0.0, 0.0)
+
+
+def test_guard_off_never_interrupts(rig):
+    cfg = SchemaConfig.preset("default").with_overrides(
+        {"avoid_obstacle": {"stop_distance_m": 0.0}}
+    )
+    out = rig.capture(topics.interconnection(ROBOT), MotorAction)
+    schema = AvoidObstacle(ROBOT, cfg)
+    schema.attach(rig.bus)
+    schema.start()
+    for k in range(5):
+        rig.at(0.04 * k)
+        rig.pose(0.5, 0.5, 0.0)
+        rig.ring(front(60000))
+        assert rig.tick(schema) is Status.RUNNING
+        assert out[-1].kind is ActionKind.COMMON and not schema.blocked
+
+
+def test_path_yield_scales_stay_on_path_while_something_is_near(rig):
+    from auranav.amiro.ring_sensor import ring_ticks_at
+    from auranav.bus.messages import Feedback
+
+    cfg = SchemaConfig.preset("default")
+    av = cfg.avoid_obstacle
+    assert av.path_yield > 0
+    sent = rig.capture(topics.feedback(ROBOT), Feedback)
+    schema = AvoidObstacle(ROBOT, cfg)
+    schema.attach(rig.bus)
+    schema.start()
+    rig.spin()
+    assert sent == []  # already neutral: nothing to say
+    far, near = av.offset_distance_m, av.full_scale_distance_m
+    middle = 0.5 * (far + near)
+    script = [  # time, reading on sensor 5 (beside), factor expected on stay-on-path
+        (0.00, 0.0, None),
+        (0.04, ring_ticks_at(middle), 1.0 - av.path_yield * 0.5),
+        (0.08, ring_ticks_at(near), 1.0 - av.path_yield),
+        (0.12, 0.0, 1.0),
+    ]
+    for t, ticks, factor in script:
+        rig.at(t)
+        rig.pose(0.5, 0.5, 0.0)
+        rig.ring([0, 0, 0, 0, 0, ticks, 0, 0])
+        assert rig.tick(schema) is Status.RUNNING, t
+        if factor is None:
+            assert sent == [], t
+        else:
+            assert sent[-1].factor == pytest.approx(factor, abs=0.02), t
+            assert sent[-1].sender == "avoid_obstacle"
+            assert sent[-1].recipient == "stay_on_path"
+    count = len(sent)
+    rig.at(0.16)
+    rig.pose(0.5, 0.5, 0.0)
+    rig.ring([0] * 8)
+    rig.tick(schema)
+    assert len(sent) == count  # unchanged factor: not sent again
+    rig.ring([0, 0, 0, 0, 0, ring_ticks_at(near), 0, 0])
+    rig.tick(schema)
+    schema.stop()
+    rig.spin()
+    assert sent[-1].factor == 1.0  # deinstantiated: stay-on-path gets its full pull back
+
+
+def test_thesis_preset_sends_no_yield(rig):
+    from auranav.bus.messages import Feedback
+
+    cfg = SchemaConfig.preset("thesis")
+    assert cfg.avoid_obstacle.path_yield == 0.0
+    sent = rig.capture(topics.feedback(ROBOT), Feedback)
+    schema = AvoidObstacle(ROBOT, cfg)
+    schema.attach(rig.bus)
+    schema.start()
+    rig.pose(0.5, 0.5, 0.0)
+    rig.ring([0, 0, 30000, 30000, 30000, 30000, 0, 0])
+    rig.tick(schema)
+    schema.stop()
+    rig.spin()
+    assert sent == []

@@ -79,3 +79,51 @@ def test_world_frame_rotation_with_heading():
     fx, fy = avoid_vector_robot(ring(s3=strong(cfg)), cfg)
     wx, wy = avoid_vector_world(ring(s3=strong(cfg)), math.pi / 2, cfg)
     assert (wx, wy) == pytest.approx((-fy, fx))
+
+
+def test_default_activation_is_linear_in_distance_thesis_in_ticks():
+    from auranav.amiro.ring_sensor import ring_ticks_at
+
+    cfg = SchemaConfig.preset("default").avoid_obstacle
+    assert cfg.linear_in_distance
+    far, near = cfg.offset_distance_m, cfg.full_scale_distance_m
+    assert far > near > 0
+    for d in (far - 0.01, 0.5 * (far + near), near + 0.005):
+        expected = (far - d) / (far - near)
+        assert ring_activation(ring_ticks_at(d), cfg) == pytest.approx(expected, abs=0.02)
+    assert ring_activation(ring_ticks_at(far + 0.02), cfg) == 0.0
+    assert ring_activation(ring_ticks_at(near - 0.005), cfg) == 1.0
+    thesis = SchemaConfig.preset("thesis").avoid_obstacle
+    assert not thesis.linear_in_distance
+    assert ring_activation(14000 + 0.25 * (65535 - 14000), thesis) == pytest.approx(0.25)
+
+
+@pytest.mark.parametrize(
+    ("values", "match"),
+    [
+        ({"linear_in_distance": 1}, "linear_in_distance must be true or false"),
+        ({"path_yield": 1.0}, r"path_yield must be in \[0, 1\)"),
+        ({"path_yield": -0.1}, "path_yield must be a number >= 0"),
+        ({"stop_distance_m": 0.03, "release_distance_m": 0.03}, "must exceed stop_distance_m"),
+        ({"guard_sensors": (3, 9)}, "guard_sensors must be ring indices 0..7"),
+        ({"guard_sensors": ()}, "guard_sensors must be ring indices 0..7"),
+        ({"blocked_timeout_s": 0}, "blocked_timeout_s must be a positive number"),
+    ],
+)
+def test_bad_avoid_settings_fail_with_the_field_name(values, match):
+    from auranav.errors import InputError
+
+    with pytest.raises(InputError, match=match):
+        AvoidObstacleConfig(**values)
+
+
+def test_guard_thresholds_from_distances_and_off_switch():
+    from auranav.amiro.ring_sensor import ring_ticks_at
+
+    cfg = AvoidObstacleConfig(stop_distance_m=0.02, release_distance_m=0.03)
+    guard = cfg.guard
+    assert guard is not None and guard.sensors == cfg.guard_sensors
+    assert guard.stop_ticks == pytest.approx(ring_ticks_at(0.02))
+    assert guard.release_ticks == pytest.approx(ring_ticks_at(0.03))
+    assert guard.min_hold_s == 0.0
+    assert AvoidObstacleConfig(stop_distance_m=0.0).guard is None

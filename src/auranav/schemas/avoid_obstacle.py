@@ -1,20 +1,48 @@
-"""avoid-obstacle (thesis 6.4.3): front ring readings push the robot aside (eq. 6.1)."""
+"""avoid-obstacle (thesis 6.4.3): front ring readings push the robot aside (eq. 6.1).
+
+Two additions to the thesis's vector, both from ``config.avoid_obstacle``:
+
+path yield
+    While the front sensors see something, stay-on-path's output is scaled by
+    ``1 - path_yield * max(a_2, ..., a_5)`` through ``/R/feedback`` (recipient stay-on-path):
+    its pull back to the line grows towards the band edge, where the robot passes an obstacle,
+    and would otherwise push the robot sideways into what it passes.
+last-resort guard
+    The transit group of the AAL plan (thesis 6.3) has no wait-for-obstacle: nothing would stop
+    a robot whose vectors find no way round (an obstacle across the whole band, or an obstacle
+    met exactly at the balance of the two sides). When any guard sensor reads a surface closer
+    than ``stop_distance_m`` the schema sends an INTERRUPT, which stops the robot at once
+    (move-robot latches it until this schema sends a common action again, on release or on
+    terminate). Held for ``blocked_timeout_s`` the schema fails with "blocked ...", so the plan
+    sequencer re-plans and then fails the order with that reason, well inside the order's time
+    limit (and before its stall monitor would call it a stall). The guard lives here rather than
+    as a stop-only wait-for-obstacle in the transit group, so the plan's groups stay the
+    thesis's, and a robot that is blocked is reported as blocked, not as queueing.
+"""
 
 from __future__ import annotations
 
-from auranav.bus.bus import Bus
-from auranav.schemas.avoid_vector import avoid_vector_world
+from auranav.bus import topics
+from auranav.bus.bus import Bus, Publisher
+from auranav.bus.messages import ActionKind, Feedback
+from auranav.schemas.avoid_vector import avoid_vector_world, ring_activation
+from auranav.schemas.config import FRONT_RING_SENSORS
 from auranav.schemas.ids import SchemaId
 from auranav.schemas.motor_schema import MotorSchema
+from auranav.schemas.obstacle_gate import ObstacleGate
 from auranav.schemas.perception import get_ring_values
 from auranav.schemas.status import Status
 
+YIELD_STEP = 0.02
+"""Smallest change of the yield factor that is sent again (fewer feedback messages)."""
+
 
 class AvoidObstacle(MotorSchema):
-    """Steer around an obstacle on the loop; runs until deinstantiated.
+    """Steer around an obstacle on the loop; stop when too close; runs until deinstantiated.
 
     Together with a wide stay-on-path band this makes the robot overtake (thesis 6.4.3).
-    Needs ``/R/proximity_ring/values`` and the pose (for the heading).
+    Needs ``/R/proximity_ring/values`` and the pose (for the heading); publishes the yield
+    factor on ``/R/feedback``.
     """
 
     schema_id = SchemaId.AVOID_OBSTACLE
@@ -25,7 +53,7 @@ class AvoidObstacle(MotorSchema):
         return self.config.avoid_obstacle.period_s
 
     def setup(self, bus: Bus) -> None:
-        """Subscribe to the ring sensors and the pose.
+        """Subscribe to the ring sensors and the pose; publish on ``/R/feedback``.
 
         Parameters
         ----------
@@ -35,16 +63,76 @@ class AvoidObstacle(MotorSchema):
         self._ring = get_ring_values(self.robot, self.config.perception.max_ring_age_s)
         self._ring.setup(bus)
         self._pose = self.pose_source(bus)
+        self._feedback: Publisher[Feedback] = bus.publisher(topics.feedback(self.robot), Feedback)
+        guard = self.config.avoid_obstacle.guard
+        self._gate = ObstacleGate(guard) if guard is not None else None
+        self._yield_factor = 1.0
+
+    @property
+    def blocked(self) -> bool:
+        """True while the guard holds the robot."""
+        return self._gate is not None and self._gate.blocked
+
+    def _send_yield(self, factor: float) -> None:
+        if factor == self._yield_factor:
+            return
+        if factor != 1.0 and abs(factor - self._yield_factor) < YIELD_STEP:
+            return
+        self._yield_factor = factor
+        recipient = SchemaId.STAY_ON_PATH.value
+        self._feedback.publish(Feedback(self.name, recipient, factor, self.now_s()))
+
+    def initialise(self) -> None:
+        """Open the guard; full stay-on-path."""
+        if self._gate is not None:
+            self._gate.reset()
+        self._send_yield(1.0)
 
     def update(self) -> Status:
-        """Output the eq. 6.1 vector rotated into the world frame.
+        """Output the eq. 6.1 vector in the world frame, or stop (and fail when blocked long).
 
         Returns
         -------
         Status
-            Always RUNNING (faults become FAILURE in the base class).
+            RUNNING, or FAILURE when the guard has held the robot for ``blocked_timeout_s``
+            (faults become FAILURE in the base class).
         """
-        ticks = self._ring.get().value
+        cfg = self.config.avoid_obstacle
+        reading = self._ring.get()
+        ticks = reading.value
+        if self._gate is not None and self._gate.update(ticks, reading.stamp_s):
+            self.output = (0.0, 0.0)
+            self.output_kind = ActionKind.INTERRUPT
+            since = self._gate.blocked_since_s
+            held_s = reading.stamp_s - (since if since is not None else reading.stamp_s)
+            nearest = max(ticks[i] for i in cfg.guard_sensors)
+            text = (
+                f"blocked: front ring {nearest:.0f} ticks (closer than "
+                f"{cfg.stop_distance_m:.3f} m), stopped for {held_s:.1f} s"
+            )
+            self.feedback_message = text
+            if held_s >= cfg.blocked_timeout_s:
+                return self.fail(f"{text}, no way round inside the band")
+            return Status.RUNNING
+        if cfg.path_yield > 0.0:
+            near = max(ring_activation(ticks[i], cfg) for i in FRONT_RING_SENSORS)
+            self._send_yield(1.0 - cfg.path_yield * near)
         heading = self._pose.get().value.heading_rad
-        self.output = avoid_vector_world(ticks, heading, self.config.avoid_obstacle)
+        self.output = avoid_vector_world(ticks, heading, cfg)
+        self.feedback_message = "clear" if self._yield_factor == 1.0 else "deflecting"
         return Status.RUNNING
+
+    def terminate(self, new_status: Status) -> None:
+        """Release move-robot's latch if the guard held it; give stay-on-path back its pull.
+
+        Parameters
+        ----------
+        new_status : Status
+            How the run ended.
+        """
+        if self.blocked and new_status is not Status.FAILURE:
+            self.output, self.output_kind = (0.0, 0.0), ActionKind.COMMON
+            self._publish()
+        if self._gate is not None:
+            self._gate.reset()
+        self._send_yield(1.0)

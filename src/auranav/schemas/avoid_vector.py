@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
+from auranav.amiro.ring_sensor import ring_distance_at
 from auranav.schemas.config import AvoidObstacleConfig
 from auranav.schemas.planar import rotate
 
@@ -33,10 +34,19 @@ def ring_activation(ticks: float, config: AvoidObstacleConfig) -> float:
     Returns
     -------
     float
-        ``clip((ticks - offset) / (full_scale - offset), 0, 1)``.
+        ``clip((ticks - offset) / (full_scale - offset), 0, 1)``; with
+        ``config.linear_in_distance`` the same in distances on the fitted response:
+        ``clip((d_offset - d) / (d_offset - d_full), 0, 1)``.
     """
-    span = config.full_scale_ticks - config.offset_ticks
-    return min(1.0, max(0.0, (float(ticks) - config.offset_ticks) / span))
+    value = float(ticks)
+    if value <= config.offset_ticks:
+        return 0.0
+    if value >= config.full_scale_ticks:
+        return 1.0
+    if config.linear_in_distance:
+        far_m, near_m = config.offset_distance_m, config.full_scale_distance_m
+        return (far_m - ring_distance_at(value)) / (far_m - near_m)
+    return (value - config.offset_ticks) / (config.full_scale_ticks - config.offset_ticks)
 
 
 def avoid_vector_robot(

@@ -10,8 +10,18 @@ about 0.17 m with Gazebo's linear mock-up; on the real fitted response 20000 tic
 0.17 m gives only 16 ticks (3.5 noise sd of 4.6 ticks), too weak to trust. We stop at 0.10 m
 (78 ticks, 17 sd) and release at 0.12 m (49 ticks); the 29-tick gap is 6 sd, so noise does not
 chatter. avoid-obstacle: the original's offset 14000 is 8.2 mm on the real response, i.e. it
-would never react; the default counts readings from 0.15 m (26 ticks) and saturates at 0.03 m
-(1031 ticks).
+would never react; the default counts readings from 0.18 m (13 ticks, 2.8 noise sd) and
+saturates at 0.05 m (361 ticks), linear in distance between them.
+
+avoid-obstacle's default gains were tuned on the simulator (a radius 3-5 cm obstacle at every
+lateral offset from -6 to +8 cm of the transit loop's centre line, 0.15 m band, 0.1 m/s):
+alpha_2 = 0.12 m/s (so alpha_4 = 0.27 m/s), phi_inner = 1.0 rad (57 deg; phi_outer 143 deg),
+v_f = 0.02 m/s, and stay-on-path yielding half its pull while something is near. With the
+thesis's 45 deg the inner vectors push forward so much that an obstacle met at the balance of
+the two sides (about 2 cm left of the line, where alpha_4 = 1.5 alpha_3 is cancelled by the
+obstacle's offset) is driven into; a stronger alpha makes the robot spin on the spot; without
+the yield the pull near the band edge (0.15 m/s at 0.12 m) is stronger than the outer vector
+and presses the robot sideways into the obstacle it passes.
 """
 
 from __future__ import annotations
@@ -21,7 +31,7 @@ from dataclasses import dataclass, field, fields, replace
 from enum import Enum
 from typing import Any
 
-from auranav.amiro.ring_sensor import RING_MAX_TICKS, ring_ticks_at
+from auranav.amiro.ring_sensor import RING_MAX_TICKS, ring_distance_at, ring_ticks_at
 from auranav.errors import InputError
 
 THESIS_ACTION_UNIT_MPS = 0.05
@@ -204,7 +214,8 @@ class AvoidObstacleConfig:
     """avoid-obstacle (eq. 6.1): gains, angles, forward vector and the reading normalisation.
 
     The ratios are the thesis's: alpha_3 = 1.5 alpha_2, alpha_4 = 1.5 alpha_3, alpha_5 = alpha_2,
-    and phi_outer = 2.5 phi_inner.
+    and phi_outer = 2.5 phi_inner. The last-resort guard (``stop_distance_m`` ...) is not the
+    thesis's; it is on in both presets, since no preset may let a robot collide.
 
     Parameters
     ----------
@@ -217,16 +228,49 @@ class AvoidObstacleConfig:
     offset_ticks : float
         Readings at or below this count as zero (never negative).
     full_scale_ticks : float
-        Reading of full activation 1; activation = clip((r - offset)/(full - offset), 0, 1).
+        Reading of full activation 1.
+    linear_in_distance : bool
+        False (the thesis): activation = clip((r - offset)/(full - offset), 0, 1), linear in
+        the raw reading r. True: the reading, the offset and the full scale are first turned
+        into distances with the fitted response (``ring_distance_at``), and the activation is
+        linear in the distance: clip((d_offset - d)/(d_offset - d_full), 0, 1). The thesis's
+        Gazebo mock-up was linear in distance, so its ``ring(i)/max`` grew linearly as an
+        obstacle came closer; on the real inverse-square response a tick-linear activation is
+        nearly 0 until a few centimetres and then saturates, too late to steer round.
+    path_yield : float
+        In [0, 1): while the front sensors see something, stay-on-path's output is scaled by
+        ``1 - path_yield * max(a_2, ..., a_5)`` (a factor on the thesis's *Feedback* topic), so
+        its pull back to the line, strongest near the band edge, does not push the robot into
+        the obstacle it is passing; 0 sends no factor (the thesis). The band check of
+        stay-on-path is not scaled: leaving the band still stops the robot.
+    stop_distance_m : float
+        Last-resort guard: a reading of any ``guard_sensors`` at or above the fitted response
+        at this distance stops the robot (an INTERRUPT to move-robot), whatever the vectors
+        say; 0 switches the guard off.
+    release_distance_m : float
+        The guard lets go when every guard reading is below the response at this distance
+        (hysteresis; > ``stop_distance_m``).
+    guard_sensors : tuple of int
+        Ring sensors the guard watches (the front pair 3 and 4: a side sensor would stop the
+        robot while it passes an obstacle close beside it).
+    blocked_timeout_s : float
+        Held by the guard this long, the schema fails with "blocked" (shorter than the plan
+        sequencer's stall window, so the reason is the blockage, not a stall).
     period_s : float
         Tick period, in seconds.
     """
 
-    alpha_2_mps: float = 0.1
-    phi_inner_rad: float = math.radians(45.0)
+    alpha_2_mps: float = 0.12
+    phi_inner_rad: float = 1.0
     forward_mps: float = 0.02
-    offset_ticks: float = field(default_factory=lambda: float(round(ring_ticks_at(0.15))))
-    full_scale_ticks: float = field(default_factory=lambda: float(round(ring_ticks_at(0.03))))
+    offset_ticks: float = field(default_factory=lambda: float(round(ring_ticks_at(0.18))))
+    full_scale_ticks: float = field(default_factory=lambda: float(round(ring_ticks_at(0.05))))
+    linear_in_distance: bool = True
+    path_yield: float = 0.5
+    stop_distance_m: float = 0.02
+    release_distance_m: float = 0.03
+    guard_sensors: tuple[int, ...] = (3, 4)
+    blocked_timeout_s: float = 4.0
     period_s: float = 0.01
 
     def __post_init__(self) -> None:
@@ -241,6 +285,27 @@ class AvoidObstacleConfig:
             raise InputError(
                 f"AvoidObstacleConfig.phi_inner_rad must be < pi/2.5, got {self.phi_inner_rad}"
             )
+        if not isinstance(self.linear_in_distance, bool):
+            raise InputError(
+                "AvoidObstacleConfig.linear_in_distance must be true or false, got "
+                f"{self.linear_in_distance!r}"
+            )
+        _non_negative(self, "path_yield", "stop_distance_m")
+        _positive(self, "release_distance_m", "blocked_timeout_s")
+        if self.path_yield >= 1:
+            raise InputError(
+                f"AvoidObstacleConfig.path_yield must be in [0, 1), got {self.path_yield}"
+            )
+        if self.release_distance_m <= self.stop_distance_m:
+            raise InputError(
+                "AvoidObstacleConfig.release_distance_m must exceed stop_distance_m, got "
+                f"{self.release_distance_m} <= {self.stop_distance_m}"
+            )
+        if not self.guard_sensors or any(s not in range(8) for s in self.guard_sensors):
+            raise InputError(
+                "AvoidObstacleConfig.guard_sensors must be ring indices 0..7, got "
+                f"{self.guard_sensors}"
+            )
 
     @property
     def alphas_mps(self) -> dict[int, float]:
@@ -253,6 +318,29 @@ class AvoidObstacleConfig:
     def phi_outer_rad(self) -> float:
         """Angle of v_2 (-phi_outer) and v_5 (+phi_outer): 2.5 phi_inner."""
         return 2.5 * self.phi_inner_rad
+
+    @property
+    def guard(self) -> WaitForObstacleConfig | None:
+        """The guard's stop/release latch (no hold time), None when the guard is off."""
+        if self.stop_distance_m == 0:
+            return None
+        return WaitForObstacleConfig(
+            sensors=self.guard_sensors,
+            stop_ticks=ring_ticks_at(self.stop_distance_m),
+            release_ticks=ring_ticks_at(self.release_distance_m),
+            min_hold_s=0.0,
+            period_s=self.period_s,
+        )
+
+    @property
+    def offset_distance_m(self) -> float:
+        """Distance of ``offset_ticks`` on the fitted response, in metres."""
+        return ring_distance_at(self.offset_ticks)
+
+    @property
+    def full_scale_distance_m(self) -> float:
+        """Distance of ``full_scale_ticks`` on the fitted response, in metres."""
+        return ring_distance_at(self.full_scale_ticks)
 
 
 @dataclass(frozen=True)
@@ -388,6 +476,8 @@ def _thesis() -> SchemaConfig:
             forward_mps=0.05 * unit,
             offset_ticks=14000.0,
             full_scale_ticks=float(RING_MAX_TICKS),
+            linear_in_distance=False,
+            path_yield=0.0,
             period_s=0.04,
         ),
         move_to_target=MoveToTargetConfig(
