@@ -5,9 +5,15 @@ schema (re)starts with a goal, ``update()`` every tick (never blocks, returns a
 :class:`~auranav.schemas.status.Status`), ``terminate(new_status)`` when it ends, is cancelled or
 pre-empted. The base class owns :meth:`MotorSchema.tick`: it calls ``update()``, turns faults
 (stale input, service errors, :class:`SchemaFault`) into FAILURE with the reason, scales the
-output by the feedback gain and publishes it on ``/R/interconnection``. A message that has not
-arrived yet is tolerated for its topic's maximum age after the start (the schema runs without
-output meanwhile); after that, and for any message that went stale, it is a fault.
+output by the feedback gain and publishes it on ``/R/interconnection``. An action equal to the
+one last sent is sent again only once that one is half of move-robot's window old (it still
+counts until it is a whole window old, and move-robot sums the latest action of each sender, so
+the sum is the same; a schema that ticks every 10 ms while its input changes every 20 ms, or
+one held at gain 0, sends half the messages). The last action held back this way is sent, with
+its own stamp, as soon as the schema stops acting (a tick without output, its end, a cancel),
+so move-robot's window lets it expire exactly when it would have. A message that has not arrived yet is tolerated
+for its topic's maximum age after the start (the schema runs without output meanwhile); after
+that, and for any message that went stale, it is a fault.
 """
 
 from __future__ import annotations
@@ -69,6 +75,13 @@ class MotorSchema(ABC):
         self._bus: Bus | None = None
         self._clock: Clock | None = None
         self._actions: Publisher[MotorAction] | None = None
+        self._sent: tuple[float, float, ActionKind] | None = None
+        """The action last sent (after the gain) since the start, None before the first."""
+        self._sent_s = -math.inf
+        self._held: tuple[float, float, ActionKind, float] | None = None
+        """An unchanged action not sent (x, y, kind, stamp), sent when the schema stops acting."""
+        self._resend_s = 0.5 * config.move_robot.window_s
+        """Age at which an unchanged action is sent again: half of move-robot's window."""
         self._gain = FeedbackGain(robot, self.name)
         self.shared_pose: GetPose | None = None
         """A "get pose" shared by the robot's schemas (set before :meth:`attach`), else None."""
@@ -171,6 +184,8 @@ class MotorSchema(ABC):
         self.result = None
         self.ticks = 0
         self._started_s = self.now_s()
+        self._sent = None
+        self._held = None
         self.status = Status.RUNNING
         self.initialise()
 
@@ -202,6 +217,7 @@ class MotorSchema(ABC):
             status = self.fail(str(exc))
         self._publish()
         if status is not Status.RUNNING:
+            self._send_held()
             self.status = status
             self.terminate(status)
         return status
@@ -209,6 +225,7 @@ class MotorSchema(ABC):
     def stop(self) -> None:
         """Deinstantiate (cancel or pre-empt): ``terminate(INVALID)`` if running."""
         if self.status is Status.RUNNING:
+            self._send_held()
             self.status = Status.INVALID
             self.terminate(Status.INVALID)
 
@@ -231,12 +248,28 @@ class MotorSchema(ABC):
 
     def _publish(self) -> None:
         if self.output is None or self._actions is None:
+            self._send_held()
             return
         x, y = self.output
-        if self.output_kind is ActionKind.COMMON:
+        kind = self.output_kind
+        if kind is ActionKind.COMMON:
             gain = self._gain.gain
             x, y = x * gain, y * gain
-        self._actions.publish(MotorAction(self._name, x, y, self.output_kind, self.now_s()))
+        now = self.now_s()
+        sent = (x, y, kind)
+        if sent == self._sent and now - self._sent_s < self._resend_s - 1e-9:
+            self._held = (x, y, kind, now)  # move-robot still counts the last one: the same
+            return
+        self._sent = sent
+        self._sent_s = now
+        self._held = None
+        self._actions.publish(MotorAction(self._name, x, y, kind, now))
+
+    def _send_held(self) -> None:
+        held = self._held
+        if held is not None and self._actions is not None:
+            self._held = None
+            self._actions.publish(MotorAction(self._name, *held))
 
     # --- hooks ----------------------------------------------------------------------------------
 

@@ -59,6 +59,8 @@ class StayOnPath(MotorSchema):
         assert isinstance(self.goal, LegGoal)
         self._vectorfield.request(self.goal)
         self.feedback_message = "asking the beacon for the leg"
+        self._used: tuple[object, object, tuple[float, float]] | None = None
+        """(pose, leg, output) of the last vector computed."""
 
     def update(self) -> Status:
         """Output the toward-field vector, or stop and fail outside the band.
@@ -72,6 +74,12 @@ class StayOnPath(MotorSchema):
         if leg is None:
             return Status.RUNNING
         pose = self._pose.get().value
+        used = self._used
+        if used is not None and used[0] is pose and used[1] is leg:
+            # The same estimate (it changes with odometry and fixes, not every tick) on the
+            # same leg: the same vector, and it was inside the band.
+            self.output = used[2]
+            return Status.RUNNING
         vx, vy = leg.toward.at_xy(pose.x_m, pose.y_m)
         key = self._vectorfield.leg.leg_key if self._vectorfield.leg else "?"
         # A nonzero sample lies inside the band (the field is 0 outside it); only a zero one
@@ -85,5 +93,6 @@ class StayOnPath(MotorSchema):
             )
         gain = self.config.stay_on_path.gain_mps
         self.output = (gain * vx, gain * vy)
+        self._used = (pose, leg, self.output)
         self.feedback_message = f"on leg {key}"
         return Status.RUNNING
