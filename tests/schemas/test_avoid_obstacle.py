@@ -41,7 +41,7 @@ def front(ticks_4):
 
 
 def test_guard_stops_releases_with_hysteresis_and_fails_when_blocked(rig):
-    from auranav.amiro.ring_sensor import ring_ticks_at
+    from auranav.amiro.ring_sensor import ring_distance_at, ring_ticks_at
 
     cfg = SchemaConfig.preset("default")
     av = cfg.avoid_obstacle
@@ -58,6 +58,7 @@ def test_guard_stops_releases_with_hysteresis_and_fails_when_blocked(rig):
         (0.08, between, True, ActionKind.INTERRUPT, Status.RUNNING),  # hysteresis: still held
         (0.12, release - 5, False, ActionKind.COMMON, Status.RUNNING),  # released
         (0.16, between, False, ActionKind.COMMON, Status.RUNNING),  # no chatter
+        (0.50, 0, False, ActionKind.COMMON, Status.RUNNING),  # nothing ahead: not blocked
         (1.00, stop + 1, True, ActionKind.INTERRUPT, Status.RUNNING),
         (1.00 + timeout - 0.04, stop + 50, True, ActionKind.INTERRUPT, Status.RUNNING),
         (1.00 + timeout, stop + 50, False, ActionKind.INTERRUPT, Status.FAILURE),  # ended
@@ -71,13 +72,13 @@ def test_guard_stops_releases_with_hysteresis_and_fails_when_blocked(rig):
         assert out[-1].kind is kind, t
         if kind is ActionKind.INTERRUPT:
             assert (out[-1].x_mps, out[-1].y_mps) == (0.0, 0.0)
-            assert schema.feedback_message.startswith("blocked: front ring"), t
+            assert schema.feedback_message.startswith(("stopped: front ring", "blocked")), t
     assert schema.status is Status.FAILURE
-    assert schema.failure_reason.startswith("blocked: front ring ")
-    assert f"closer than {av.stop_distance_m:.3f} m), stopped for {timeout:.1f} s" in (
-        schema.failure_reason
+    assert schema.failure_reason == (
+        f"blocked: obstacle about {ring_distance_at(stop + 50):.3f} m ahead (front ring "
+        f"{stop + 50:.0f} ticks), moved less than 0.02 m in {timeout:g} s: no way round "
+        "inside the band"
     )
-    assert schema.failure_reason.endswith("no way round inside the band")
     # failed: nothing releases move-robot's latch (the plan sequencer stops everything)
     assert out[-1].kind is ActionKind.INTERRUPT
 
@@ -176,3 +177,35 @@ def test_thesis_preset_sends_no_yield(rig):
     schema.stop()
     rig.spin()
     assert sent == []
+
+
+@pytest.mark.parametrize(
+    ("moving", "held_by_traffic", "fails"),
+    [(False, False, True), (True, False, False), (False, True, False)],
+)
+def test_standing_still_facing_an_obstacle_is_blocked_unless_moving_or_held(
+    rig, moving, held_by_traffic, fails
+):
+    from auranav.amiro.ring_sensor import ring_ticks_at
+    from auranav.bus.messages import Feedback
+
+    cfg = SchemaConfig.preset("default")
+    av = cfg.avoid_obstacle
+    schema = AvoidObstacle(ROBOT, cfg)
+    schema.attach(rig.bus)
+    schema.start()
+    if held_by_traffic:
+        rig.publish(topics.feedback(ROBOT), Feedback, Feedback("traffic", None, 0.0, 0.0))
+    wall = ring_ticks_at(0.09)  # seen (activation > 0), far from the guard's 2 cm
+    steps = int(round(av.blocked_timeout_s / 0.1))
+    for k in range(steps + 1):
+        t = 0.1 * k
+        rig.at(t)
+        rig.pose(0.5 + (0.01 * k if moving else 0.0), 0.5, 0.0)
+        rig.ring([0, 0, wall, wall, wall, wall, 0, 0])
+        status = rig.tick(schema)
+        assert not schema.blocked, t  # never the guard here
+        expected = Status.FAILURE if fails and k == steps else Status.RUNNING
+        assert status is expected, t
+    if fails:
+        assert schema.failure_reason.startswith("blocked: obstacle about 0.09")

@@ -13,15 +13,26 @@ last-resort guard
     met exactly at the balance of the two sides). When any guard sensor reads a surface closer
     than ``stop_distance_m`` the schema sends an INTERRUPT, which stops the robot at once
     (move-robot latches it until this schema sends a common action again, on release or on
-    terminate). Held for ``blocked_timeout_s`` the schema fails with "blocked ...", so the plan
-    sequencer re-plans and then fails the order with that reason, well inside the order's time
-    limit (and before its stall monitor would call it a stall). The guard lives here rather than
-    as a stop-only wait-for-obstacle in the transit group, so the plan's groups stay the
-    thesis's, and a robot that is blocked is reported as blocked, not as queueing.
+    terminate).
+blocked
+    When the robot has stood still (moved less than ``blocked_distance_m``) for
+    ``blocked_timeout_s`` while its front sensors see something, held by the guard or stuck
+    where the vectors cancel in front of an obstacle across the band, the schema fails with
+    "blocked: ...", so the plan sequencer re-plans and then fails the order with that reason,
+    well inside the order's time limit (and before its stall monitor would call it a stall).
+    Standing still while someone inhibits this schema (a traffic hold) is a wait, not counted.
+
+Guard and blocked test live here rather than as a stop-only wait-for-obstacle in the transit
+group, so the plan's schema groups stay the thesis's, and a robot that is blocked is reported as
+blocked (the plan sequencer would count a wait-for-obstacle stop as a queue, and the order would
+only fail at its time limit).
 """
 
 from __future__ import annotations
 
+import math
+
+from auranav.amiro.ring_sensor import ring_distance_at
 from auranav.bus import topics
 from auranav.bus.bus import Bus, Publisher
 from auranav.bus.messages import ActionKind, Feedback
@@ -83,43 +94,61 @@ class AvoidObstacle(MotorSchema):
         self._feedback.publish(Feedback(self.name, recipient, factor, self.now_s()))
 
     def initialise(self) -> None:
-        """Open the guard; full stay-on-path."""
+        """Open the guard; full stay-on-path; no blockage yet."""
         if self._gate is not None:
             self._gate.reset()
         self._send_yield(1.0)
+        self._still_since_s: float | None = None
+        self._still_at = (0.0, 0.0)
+
+    def _blocked_for_s(self, seen: bool, position: tuple[float, float], now_s: float) -> float:
+        """Return how long the robot has stood still facing something (0 if not)."""
+        if not seen or self.gain == 0.0:  # nothing ahead, or held by someone else (a wait)
+            self._still_since_s = None
+            return 0.0
+        x, y = position
+        moved = math.hypot(x - self._still_at[0], y - self._still_at[1])
+        if self._still_since_s is None or moved > self.config.avoid_obstacle.blocked_distance_m:
+            self._still_since_s, self._still_at = now_s, position
+        return now_s - self._still_since_s
 
     def update(self) -> Status:
-        """Output the eq. 6.1 vector in the world frame, or stop (and fail when blocked long).
+        """Output the eq. 6.1 vector in the world frame, or stop; fail when blocked.
 
         Returns
         -------
         Status
-            RUNNING, or FAILURE when the guard has held the robot for ``blocked_timeout_s``
-            (faults become FAILURE in the base class).
+            RUNNING, or FAILURE when the robot has stood still facing an obstacle for
+            ``blocked_timeout_s`` (faults become FAILURE in the base class).
         """
         cfg = self.config.avoid_obstacle
         reading = self._ring.get()
         ticks = reading.value
-        if self._gate is not None and self._gate.update(ticks, reading.stamp_s):
-            self.output = (0.0, 0.0)
-            self.output_kind = ActionKind.INTERRUPT
-            since = self._gate.blocked_since_s
-            held_s = reading.stamp_s - (since if since is not None else reading.stamp_s)
-            nearest = max(ticks[i] for i in cfg.guard_sensors)
-            text = (
-                f"blocked: front ring {nearest:.0f} ticks (closer than "
-                f"{cfg.stop_distance_m:.3f} m), stopped for {held_s:.1f} s"
+        pose = self._pose.get().value
+        held = self._gate is not None and self._gate.update(ticks, reading.stamp_s)
+        near = max(ring_activation(ticks[i], cfg) for i in FRONT_RING_SENSORS)
+        still_s = self._blocked_for_s(held or near > 0.0, (pose.x_m, pose.y_m), self.now_s())
+        if still_s >= cfg.blocked_timeout_s:
+            nearest = max(ticks[i] for i in FRONT_RING_SENSORS)
+            if held:
+                self.output, self.output_kind = (0.0, 0.0), ActionKind.INTERRUPT
+            return self.fail(
+                f"blocked: obstacle about {ring_distance_at(nearest):.3f} m ahead (front ring "
+                f"{nearest:.0f} ticks), moved less than {cfg.blocked_distance_m:g} m in "
+                f"{cfg.blocked_timeout_s:g} s: no way round inside the band"
             )
-            self.feedback_message = text
-            if held_s >= cfg.blocked_timeout_s:
-                return self.fail(f"{text}, no way round inside the band")
+        if held:
+            self.output, self.output_kind = (0.0, 0.0), ActionKind.INTERRUPT
+            nearest = max(ticks[i] for i in cfg.guard_sensors)
+            self.feedback_message = (
+                f"stopped: front ring {nearest:.0f} ticks (closer than "
+                f"{cfg.stop_distance_m:.3f} m) for {still_s:.1f} s"
+            )
             return Status.RUNNING
         if cfg.path_yield > 0.0:
-            near = max(ring_activation(ticks[i], cfg) for i in FRONT_RING_SENSORS)
             self._send_yield(1.0 - cfg.path_yield * near)
-        heading = self._pose.get().value.heading_rad
-        self.output = avoid_vector_world(ticks, heading, cfg)
-        self.feedback_message = "clear" if self._yield_factor == 1.0 else "deflecting"
+        self.output = avoid_vector_world(ticks, pose.heading_rad, cfg)
+        self.feedback_message = "deflecting" if near > 0.0 else "clear"
         return Status.RUNNING
 
     def terminate(self, new_status: Status) -> None:

@@ -253,9 +253,12 @@ class AvoidObstacleConfig:
     guard_sensors : tuple of int
         Ring sensors the guard watches (the front pair 3 and 4: a side sensor would stop the
         robot while it passes an obstacle close beside it).
-    blocked_timeout_s : float
-        Held by the guard this long, the schema fails with "blocked" (shorter than the plan
-        sequencer's stall window, so the reason is the blockage, not a stall).
+    blocked_timeout_s, blocked_distance_m : float
+        Blocked: the front sensors see something (or the guard holds the robot) and the robot
+        moved less than ``blocked_distance_m`` in ``blocked_timeout_s`` while nobody inhibits
+        avoid-obstacle (a traffic hold is a wait, not a blockage); the schema then fails with
+        "blocked". The timeout is shorter than the plan sequencer's stall window, so the
+        reason is the blockage, not a stall.
     period_s : float
         Tick period, in seconds.
     """
@@ -271,6 +274,7 @@ class AvoidObstacleConfig:
     release_distance_m: float = 0.03
     guard_sensors: tuple[int, ...] = (3, 4)
     blocked_timeout_s: float = 4.0
+    blocked_distance_m: float = 0.02
     period_s: float = 0.01
 
     def __post_init__(self) -> None:
@@ -291,7 +295,7 @@ class AvoidObstacleConfig:
                 f"{self.linear_in_distance!r}"
             )
         _non_negative(self, "path_yield", "stop_distance_m")
-        _positive(self, "release_distance_m", "blocked_timeout_s")
+        _positive(self, "release_distance_m", "blocked_timeout_s", "blocked_distance_m")
         if self.path_yield >= 1:
             raise InputError(
                 f"AvoidObstacleConfig.path_yield must be in [0, 1), got {self.path_yield}"
