@@ -8,11 +8,12 @@
     speed: 1.0                 # wall-clock speed factor of every node
     data_dir: data             # the planner's order store
     grace_s: 3                 # SIGTERM -> SIGKILL grace period on shutdown
+    nice: -5                   # optional: niceness of the launcher (the hub) and default of nodes
     machines:                  # machine profiles (default: one, 'local', loopback only)
       local: {hub: tcp/127.0.0.1:7477}
       # robotpc: {hub: tcp/0.0.0.0:7477, connect: [tcp/192.168.1.10:7477]}
     nodes:
-      - {kind: sim}
+      - {kind: sim, nice: -10}                          # the simulator must never starve
       - {kind: planner}
       - {kind: controller, robot: all}                  # one controller per robot
       - {kind: controller, robot: amiro1, schemas: [stay_on_path], machine: local}
@@ -21,6 +22,11 @@
 NAME`` starts the nodes of one profile on this machine, with its hub (the launcher itself)
 listening on the profile's ``hub`` endpoint and linked to the ``connect`` endpoints (the hubs
 of the other machines).
+
+``nice`` (absolute, -20..19) sets process priorities: on a loaded machine a starved simulator
+or hub makes sensor topics go stale and the schemas fail the order, so give them (and the
+controllers) a lower niceness than the load. A lower niceness than the launcher's own needs
+root or CAP_SYS_NICE; without it the nodes run at the inherited niceness (with a warning).
 """
 
 from __future__ import annotations
@@ -34,11 +40,22 @@ import yaml
 from auranav.bus.zenoh_config import DEFAULT_HUB_ENDPOINT, ZenohSettings
 from auranav.errors import InputError
 from auranav.runtime.nodes import NODE_KINDS, NodeSpec
+from auranav.runtime.processes import check_niceness
 
 DEFAULT_MACHINE = "local"
 """Name of the machine profile used when a file lists none."""
-_TOP_KEYS = {"scenario", "robots", "seed", "speed", "data_dir", "grace_s", "machines", "nodes"}
-_NODE_KEYS = {"kind", "robot", "schemas", "machine", "name"}
+_TOP_KEYS = {
+    "scenario",
+    "robots",
+    "seed",
+    "speed",
+    "data_dir",
+    "grace_s",
+    "nice",
+    "machines",
+    "nodes",
+}
+_NODE_KEYS = {"kind", "robot", "schemas", "machine", "name", "nice"}
 _MACHINE_KEYS = {"hub", "connect", "zenoh_config"}
 
 
@@ -72,12 +89,15 @@ class LaunchFile:
         Every node with its machine, ``robot: all`` expanded.
     grace_s : float
         Shutdown grace period, seconds.
+    nice : int or None
+        Niceness of the launcher (the hub) and default of the nodes (None: inherited).
     """
 
     source: Path
     machines: dict[str, MachineProfile]
     nodes: list[tuple[str, NodeSpec]] = field(default_factory=list)
     grace_s: float = 3.0
+    nice: int | None = None
 
     def nodes_of(self, machine: str) -> list[NodeSpec]:
         """Return the nodes of one machine.
@@ -109,6 +129,10 @@ def _unknown(data: dict[str, Any], allowed: set[str], where: str) -> None:
     extra = sorted(set(data) - allowed)
     if extra:
         raise InputError(f"{where}: unknown key {extra[0]!r}; keys: {', '.join(sorted(allowed))}")
+
+
+def _niceness(value: Any, where: str) -> int | None:
+    return None if value is None else check_niceness(value, where)
 
 
 def load_launch_file(path: Path) -> LaunchFile:
@@ -152,6 +176,7 @@ def load_launch_file(path: Path) -> LaunchFile:
     grace_s = float(data.get("grace_s", 3.0))
     if not 0 < grace_s <= 60:
         raise InputError(f"{path}: grace_s must be in (0, 60], got {grace_s!r}")
+    nice = _niceness(data.get("nice"), f"{path}: nice")
     data_dir = Path(str(data.get("data_dir", "data")))
     if not data_dir.is_absolute():
         data_dir = base / data_dir
@@ -178,7 +203,7 @@ def load_launch_file(path: Path) -> LaunchFile:
     if not isinstance(items, list) or not items:
         raise InputError(f"{path}: nodes must be a non-empty list")
     first = next(iter(machines))
-    launch = LaunchFile(path, machines, grace_s=grace_s)
+    launch = LaunchFile(path, machines, grace_s=grace_s, nice=nice)
     robot_names: list[str] | None = None
     for index, item in enumerate(items):
         where = f"{path}: node {index + 1}"
@@ -215,6 +240,7 @@ def load_launch_file(path: Path) -> LaunchFile:
                     speed=speed,
                     data_dir=data_dir,
                     name=item.get("name") if len(targets) == 1 else None,
+                    nice=_niceness(item.get("nice", nice), f"{where}: nice"),
                 )
             except InputError as exc:
                 raise InputError(f"{where}: {exc}") from None

@@ -2,7 +2,8 @@
 
 :class:`Launcher` is the hub of its machine (a zenoh router in this process), starts each node
 as ``auranav node KIND ...`` (a :class:`~auranav.runtime.processes.ManagedProcess` with its log
-in ``log_dir/<node>.log``, echoed with a prefix), waits for every ``READY`` line, then watches:
+in ``log_dir/<node>.log``, echoed with a prefix, at the node's niceness if the file sets one),
+waits for every ``READY`` line, then watches:
 a child that ends is reported (and started again when ``restart`` is on). On SIGINT or SIGTERM
 it sends SIGTERM to every child, waits the grace period, SIGKILLs what is left, and closes the
 hub. Nothing survives it.
@@ -11,6 +12,7 @@ hub. Nothing survives it.
 from __future__ import annotations
 
 import logging
+import os
 import signal
 import sys
 import threading
@@ -22,7 +24,12 @@ from auranav.bus.zenoh_liveliness import AliveEvent
 from auranav.bus.zenoh_transport import ZenohTransport
 from auranav.runtime.launch_file import LaunchFile
 from auranav.runtime.nodes import NodeSpec
-from auranav.runtime.processes import ManagedProcess, ProcessError, auranav_command
+from auranav.runtime.processes import (
+    ManagedProcess,
+    ProcessError,
+    auranav_command,
+    set_niceness,
+)
 from auranav.runtime.registry import runtime_registry
 
 READY_TIMEOUT_S = 60.0
@@ -132,6 +139,8 @@ class Launcher:
         """
         assert self.machine is not None
         settings = self.machine.settings
+        if self.launch.nice is not None and not set_niceness(os.getpid(), self.launch.nice):
+            _log.warning("cannot set the hub's niceness to %d (needs root)", self.launch.nice)
         self._hub = ZenohTransport.open(settings, Codec(runtime_registry()), sender="launcher")
         self._hub.watch_alive(self._log_alive)
         hub = member_endpoint(settings.hub)
@@ -143,6 +152,7 @@ class Launcher:
                     node_command(spec, hub),
                     log_path=self.log_dir / f"{spec.node_name}.log",
                     on_line=self._echo(spec.node_name) if self.echo else None,
+                    nice=spec.nice,
                 )
                 self.children.append(child)
                 child.start()

@@ -44,6 +44,7 @@ from auranav.planning.world_topology import WorldTopology
 from auranav.runtime.node_host import NodeHost
 from auranav.runtime.order_store import OrderStore
 from auranav.runtime.persistent_planner import PersistentMissionPlanner
+from auranav.runtime.processes import check_niceness
 from auranav.runtime.schema_guard import GUARD_RATE_HZ, SchemaGuard
 from auranav.scenario.spec import Scenario, load_scenario, with_robot_count
 from auranav.schemas.controller import SchemaController
@@ -59,6 +60,10 @@ REALTIME_SCENARIO = Path(__file__).parent / "launch" / "realtime.yaml"
 """The default scenario with sensor-age limits for components in separate processes."""
 NODE_KINDS = ("hub", "sim", "controller", "planner")
 """The kinds ``auranav node`` accepts."""
+MAX_CATCH_UP_S = 0.5
+"""Most simulated time the simulator node steps in one tick to catch up with the wall clock."""
+LAG_WARNING_S = 0.25
+"""The simulator node warns when it falls this far (simulated seconds) behind the wall clock."""
 PLAN_STATE_REPEAT_HZ = 2.0
 """The planner republishes every robot's plan state this often (for late listeners)."""
 START_ON_STATION_M = 0.02
@@ -91,6 +96,8 @@ class NodeSpec:
         Where the ``planner`` keeps its order store.
     name : str or None
         Node name (default from kind, robot and schemas).
+    nice : int or None
+        Niceness a launcher starts the process at (None: inherited). Not used by the node.
     """
 
     kind: str
@@ -102,6 +109,7 @@ class NodeSpec:
     speed: float = 1.0
     data_dir: Path = Path("data")
     name: str | None = None
+    nice: int | None = None
 
     def __post_init__(self) -> None:
         if self.kind not in NODE_KINDS:
@@ -114,6 +122,8 @@ class NodeSpec:
                 raise InputError(f"unknown schema {schema!r}; schemas: {', '.join(sorted(known))}")
         if not (math.isfinite(self.speed) and 0 < self.speed <= 100):
             raise InputError(f"speed must be in (0, 100], got {self.speed!r}")
+        if self.nice is not None:
+            check_niceness(self.nice)
 
     @property
     def node_name(self) -> str:
@@ -199,7 +209,7 @@ def _sim(host: NodeHost, scenario: Scenario) -> None:
         config=scenario.sim.config,
     )
     driver = SimDriver(sim, host.bus, seed=scenario.seed)
-    host.executor.add(driver, rate_hz=driver.rate_hz, name="sim")
+    host.executor.add(WallClockStepper(driver).tick, rate_hz=driver.rate_hz, name="sim")
     host.declare_alive(ComponentId(FLEET, "simulator"))
     _log.info(
         "simulator: %d robot(s) at %g x real time: %s",
@@ -207,6 +217,55 @@ def _sim(host: NodeHost, scenario: Scenario) -> None:
         host.clock.speed,
         ", ".join(r.name for r in scenario.robots),
     )
+
+
+class WallClockStepper:
+    """Step a :class:`~auranav.sim.driver.SimDriver` so that simulated time keeps up with the clock.
+
+    The driver advances one fixed step per tick and stamps its messages with its start time
+    plus the simulated time. On the wall clock an executor that falls behind skips the ticks it
+    missed, so a simulator process that waits for a core (a loaded machine) would fall behind
+    the wall clock for good, a little more at every stall, and every sensor message would look
+    that much older to the schemas (until they fail the order for stale inputs). This stepper
+    runs as many steps as the clock says are due (at most :data:`MAX_CATCH_UP_S` of simulated
+    time per tick, the rest at the next ticks), as a real robot keeps moving while its
+    controller waits; it warns when it is more than :data:`LAG_WARNING_S` behind.
+
+    Parameters
+    ----------
+    driver : SimDriver
+        The driver (its bus clock is the wall clock of the node).
+    """
+
+    def __init__(self, driver: SimDriver) -> None:
+        self.driver = driver
+        self.step_s = 1.0 / driver.rate_hz
+        self.max_steps = max(1, round(MAX_CATCH_UP_S / self.step_s))
+        self.caught_up_steps = 0
+        """Steps run beyond one per tick, so far."""
+        self.max_lag_s = 0.0
+        """The largest lag seen before catching up, simulated seconds."""
+        self._t0_s = 0.0
+        self._lagging = False
+
+    def tick(self) -> None:
+        """Run the simulator steps due by now (schedule at ``driver.rate_hz``)."""
+        driver = self.driver
+        if not driver.started:
+            self._t0_s = driver.bus.clock.now_s()
+            driver.tick()  # starts the driver: readings at time 0
+            return
+        due = round((driver.bus.clock.now_s() - self._t0_s) / self.step_s)
+        behind = due - driver.sim.steps
+        lag_s = (behind - 1) * self.step_s
+        self.max_lag_s = max(self.max_lag_s, lag_s)
+        if lag_s > LAG_WARNING_S and not self._lagging:
+            _log.warning("simulator %.3f s behind the wall clock: catching up", lag_s)
+        self._lagging = lag_s > LAG_WARNING_S
+        steps = min(behind, self.max_steps)
+        self.caught_up_steps += max(0, steps - 1)
+        for _ in range(steps):
+            driver.tick()
 
 
 # --- schema controller ----------------------------------------------------------------------------

@@ -20,7 +20,7 @@ from typing import Any
 
 from auranav.bus.bus import Bus
 from auranav.bus.services import ServiceServer
-from auranav.errors import InputError
+from auranav.errors import AuranavError, InputError
 from auranav.planning.messages import (
     MISSION_STATUS,
     MISSION_SUBMIT,
@@ -133,13 +133,24 @@ class PersistentMissionPlanner:
             order.order_id,
             order.robot,
             order.station,
-            self._targets.get(order.order_id, -1),
+            self._target(order),
             OrderStatus(order.status),
             order.reason,
             order.submitted_s,
             order.started_s,
             order.ended_s,
         )
+
+    def _target(self, order: StoredOrder) -> int:
+        """Return the order's target tag (resolved again after a restart; -1 if unknown)."""
+        found = self._targets.get(order.order_id)
+        if found is None:
+            try:
+                found = self.planner.path_sequencer.resolve(order.station)
+            except AuranavError:
+                found = -1
+            self._targets[order.order_id] = found
+        return found
 
     def serve(self, bus: Bus) -> list[ServiceServer[Any, Any]]:
         """Serve ``/mission/submit`` and ``/mission/status`` (store ids) on ``bus``.

@@ -5,6 +5,13 @@ stderr merged; a reader thread keeps the lines (and copies them to a log file if
 caller can wait for a line such as ``READY`` without blocking on a pipe. :meth:`ManagedProcess.stop`
 sends SIGTERM to the group, waits a grace period and then sends SIGKILL: nothing survives it.
 The launcher and the multi-process tests use this class alike.
+
+Priorities: ``nice=N`` starts the child at niceness N (absolute, through the ``nice`` program,
+so every thread of the child has it); :func:`set_niceness` changes a running process's
+niceness, every thread of it. Raising a priority (a lower niceness than now) needs root or
+CAP_SYS_NICE; without it the child runs at the inherited niceness (``nice`` prints one warning
+line) and :func:`set_niceness` returns False. On a loaded machine the simulator and the hub are
+what must not starve: a starved simulator makes every robot's sensor topics go stale.
 """
 
 from __future__ import annotations
@@ -20,12 +27,14 @@ from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import IO
 
-from auranav.errors import AuranavError
+from auranav.errors import AuranavError, InputError
 
 DEFAULT_GRACE_S = 3.0
 """Seconds a child gets between SIGTERM and SIGKILL."""
 MAX_KEPT_LINES = 10_000
 """Output lines kept in memory per process (older ones are dropped)."""
+NICENESS_RANGE = (-20, 19)
+"""The niceness values Linux accepts (lower: more CPU share under load)."""
 
 
 class ProcessError(AuranavError):
@@ -61,6 +70,86 @@ def auranav_command(*args: str) -> list[str]:
     return [sys.executable, "-m", "auranav.cli", *args]
 
 
+def check_niceness(nice: int, what: str = "nice") -> int:
+    """Return ``nice`` if it is a niceness Linux accepts.
+
+    Parameters
+    ----------
+    nice : int
+        Niceness, -20 (highest priority) to 19 (lowest).
+    what : str
+        Name for the error message.
+
+    Returns
+    -------
+    int
+        ``nice``.
+
+    Raises
+    ------
+    InputError
+        If it is not an integer in :data:`NICENESS_RANGE`.
+    """
+    low, high = NICENESS_RANGE
+    if type(nice) is not int or not low <= nice <= high:
+        raise InputError(f"{what} must be an integer in [{low}, {high}], got {nice!r}")
+    return nice
+
+
+def niced(argv: Sequence[str], nice: int | None) -> list[str]:
+    """Return ``argv`` prefixed so that it starts at niceness ``nice`` (absolute).
+
+    Parameters
+    ----------
+    argv : sequence of str
+        The command line.
+    nice : int or None
+        Target niceness; ``None`` (or this process's own niceness) leaves ``argv`` as it is.
+
+    Returns
+    -------
+    list of str
+        ``["nice", "-n", str(nice - own), *argv]`` (``nice -n`` is relative to the niceness
+        the child inherits, which is this thread's).
+    """
+    if nice is None:
+        return list(argv)
+    adjustment = check_niceness(nice) - os.nice(0)
+    return list(argv) if adjustment == 0 else ["nice", "-n", str(adjustment), *argv]
+
+
+def set_niceness(pid: int, nice: int) -> bool:
+    """Set the niceness of every thread of process ``pid`` (Linux: niceness is per thread).
+
+    Parameters
+    ----------
+    pid : int
+        Process id (``os.getpid()`` for this process).
+    nice : int
+        Target niceness.
+
+    Returns
+    -------
+    bool
+        True if every thread got it; False if not allowed (raising a priority needs root or
+        CAP_SYS_NICE) or the process is gone.
+    """
+    check_niceness(nice)
+    try:
+        threads = [int(t) for t in os.listdir(f"/proc/{pid}/task")]
+    except OSError:
+        threads = [pid]
+    done = True
+    for tid in threads:
+        try:
+            os.setpriority(os.PRIO_PROCESS, tid, nice)
+        except ProcessLookupError:
+            continue  # a thread that just ended
+        except PermissionError:
+            done = False
+    return done
+
+
 class ManagedProcess:
     """One child process with its output kept and a clean way to stop it.
 
@@ -76,6 +165,8 @@ class ManagedProcess:
         Also append every output line to this file.
     on_line : callable or None
         Also called with every output line (in the reader thread), e.g. to echo it.
+    nice : int or None
+        Start the child at this niceness (absolute; see the module docstring).
     """
 
     def __init__(
@@ -86,10 +177,12 @@ class ManagedProcess:
         env: Mapping[str, str] | None = None,
         log_path: Path | None = None,
         on_line: Callable[[str], None] | None = None,
+        nice: int | None = None,
     ) -> None:
         self.name = name
         self.on_line = on_line
         self.argv = list(argv)
+        self.nice = None if nice is None else check_niceness(nice)
         self.env = dict(env or {})
         self.log_path = log_path
         self._popen: subprocess.Popen[str] | None = None
@@ -121,7 +214,7 @@ class ManagedProcess:
             self._log = self.log_path.open("a", encoding="utf-8")
         try:
             self._popen = subprocess.Popen(
-                self.argv,
+                niced(self.argv, self.nice),
                 stdout=subprocess.PIPE,
                 stderr=subprocess.STDOUT,
                 stdin=subprocess.DEVNULL,
@@ -190,6 +283,37 @@ class ManagedProcess:
                 self._popen.wait()
         self._finish()
         return self._popen.returncode
+
+    def wait(self, timeout_s: float) -> int:
+        """Wait for the child to end on its own and return its exit code.
+
+        Parameters
+        ----------
+        timeout_s : float
+            Longest wait in real seconds.
+
+        Returns
+        -------
+        int
+            The exit code.
+
+        Raises
+        ------
+        ProcessError
+            If it was never started, or still runs after ``timeout_s`` (it is killed then).
+        """
+        if self._popen is None:
+            raise ProcessError(self.name, "never started")
+        try:
+            code = self._popen.wait(timeout=timeout_s)
+        except subprocess.TimeoutExpired:
+            self.kill()
+            tail = " | ".join(self.output[-8:])
+            raise ProcessError(
+                self.name, f"still running after {timeout_s:g} s (killed); last output: {tail}"
+            ) from None
+        self._finish()
+        return code
 
     def kill(self) -> int | None:
         """Send SIGKILL to the child's group at once (a crash, as ``kill -9``) and reap it.

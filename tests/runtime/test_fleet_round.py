@@ -1,0 +1,124 @@
+"""A fleet of 3 robots completes a round of orders across processes; planner kill -9 and restart.
+
+``auranav launch`` starts the simulator (at 2x real time on the wall clock), the planner and
+one schema controller per robot, each its own process, on a random loopback port. The three
+robots start on Stock 1, Testing and Assembly 1 and each drives to the next station
+counter-clockwise (Stock 2, Assembly 1 once amiro3 has left it, Assembly 2): about 40 s of
+simulated time. amiro1's order goes through ``auranav order``, killed (SIGKILL) while the order
+runs: the order completes all the same. ``auranav status`` shows the round. Then the planner is
+killed with ``kill -9`` and started again: the three orders are still there, unchanged (none
+lost, none run twice), and a new order through ``auranav order`` runs to success from where the
+restarted planner knows amiro1 stands. Every process is stopped by the fixture.
+"""
+
+from __future__ import annotations
+
+import re
+import time
+from collections.abc import Iterator
+
+import pytest
+from fleet_harness import Fleet
+
+from auranav.bus.zenoh_config import ZenohSettings, free_loopback_endpoint
+from auranav.planning.messages import OrderReport, OrderStatus
+from auranav.runtime.client import PLANNER, FleetClient
+
+LAUNCH = """
+scenario: {scenario}
+speed: 2.0
+data_dir: data
+grace_s: 3
+nice: -5
+machines:
+  local: {{hub: {hub}}}
+nodes:
+  - {{kind: sim, nice: -10}}
+  - {{kind: planner}}
+  - {{kind: controller, robot: all}}
+"""
+ROUND = {"amiro2": "Assembly 1", "amiro3": "Assembly 2", "amiro1": "Stock 2"}
+"""Each robot's order, in the order they are submitted (amiro1's by ``auranav order``)."""
+ROUND_WALL_S = 60.0
+"""Longest wall time for the round (about 40 simulated seconds at 2x: 20 s)."""
+
+
+@pytest.fixture(scope="module")
+def fleet(tmp_path_factory) -> Iterator[Fleet]:
+    fleet = Fleet(tmp_path_factory.mktemp("round"), free_loopback_endpoint(), LAUNCH)
+    try:
+        fleet.start()
+        yield fleet
+    finally:
+        fleet.close()
+
+
+@pytest.fixture
+def client(fleet: Fleet) -> Iterator[FleetClient]:
+    client = FleetClient(ZenohSettings(hub=fleet.hub), name="test_client")
+    try:
+        yield client
+    finally:
+        client.close()
+
+
+def _wait_all_ended(client: FleetClient, count: int, timeout_s: float) -> list[OrderReport]:
+    deadline = time.monotonic() + timeout_s
+    while True:
+        orders = client.orders()
+        if len(orders) == count and all(o.status.terminal for o in orders):
+            return orders
+        if time.monotonic() > deadline:
+            return orders
+        client.executor.run_for(0.5)
+
+
+@pytest.mark.timeout(150)
+def test_a_fleet_of_3_completes_a_round_of_orders(fleet: Fleet, client: FleetClient) -> None:
+    for robot, station in list(ROUND.items())[:2]:
+        assert client.submit(robot, station).status is not OrderStatus.FAILED
+    follower = fleet.client_process("order", "order", "amiro1", ROUND["amiro1"])
+    follower.wait_for_line(r"^order 3 amiro1 -> Stock 2: running", 30)
+    follower.kill()  # the client disconnects mid-order, without a goodbye
+    assert client.status(3).status is OrderStatus.RUNNING
+    orders = _wait_all_ended(client, 3, ROUND_WALL_S)
+    assert [(o.robot, o.station) for o in orders] == list(ROUND.items())
+    for order in orders:
+        assert order.status is OrderStatus.SUCCEEDED, order
+        print(
+            f"order {order.order_id} {order.robot} -> {order.station}: "
+            f"{order.ended_s - order.started_s:.1f} s of bus time"
+        )
+    status = fleet.client_process("status", "status")
+    assert status.wait(timeout_s=30) == 0, status.output
+    text = "\n".join(status.output)
+    assert re.search(r"fleet: .*mission_planner", text) and "simulator" in text, text
+    for robot in ROUND:
+        assert re.search(rf"^  {robot}: state \S+; .*move_robot", text, re.M), text
+    assert "orders (3):" in text
+    for index, (robot, station) in enumerate(ROUND.items(), start=1):
+        assert f"{index:>3} {robot} -> {station}: succeeded" in text, text
+
+
+@pytest.mark.timeout(150)
+def test_planner_kill_9_and_restart_no_order_lost_or_run_twice(
+    fleet: Fleet, client: FleetClient
+) -> None:
+    before = client.orders()
+    assert [o.status for o in before] == [OrderStatus.SUCCEEDED] * 3, before
+    fleet.kill("planner")
+    assert client.executor.run_until_done(
+        lambda: PLANNER not in client.components(), timeout_s=5
+    ), "the killed planner still looks alive"
+    fleet.restart("planner")
+    after = client.orders()
+    assert after == before  # every field: none lost, none new, none started again
+    follower = fleet.client_process("order", "order", "amiro1", "Testing", "--timeout", "60")
+    follower.wait_for_line(r"^order 4 amiro1 -> Testing: (succeeded|failed)", 90)
+    assert follower.wait(timeout_s=10) == 0, follower.output
+    seen = [line.split(": ")[1] for line in follower.output if line.startswith("order 4 ")]
+    # every change it polled, in order (a poll can miss the short queued phase)
+    assert seen in (["queued", "running", "succeeded"], ["running", "succeeded"]), seen
+    final = client.orders()
+    assert final[:3] == before and len(final) == 4
+    assert final[3].status is OrderStatus.SUCCEEDED
