@@ -366,11 +366,16 @@ class Executor:
                 continue
             job.step()
             job.ticks += 1
-            following = job.first_index_at_or_after(now_ns + 1)
-            job.missed += following - job.index - 1
+            # the next grid tick is usually the one after this (none missed): check it first
+            following = job.index + 1
+            next_ns = job.phase_ns + (following * job._den_ns) // job._num
+            if next_ns <= now_ns:  # fell behind (real time): skip to the first tick after now
+                following = job.first_index_at_or_after(now_ns + 1)
+                job.missed += following - job.index - 1
+                next_ns = job.time_ns(following)
             job.index = following
             if job.active:
-                push(heap, (job.time_ns(following), job.order, job))
+                push(heap, (next_ns, job.order, job))
         self._spin_buses()
 
     def _spin_buses(self) -> None:

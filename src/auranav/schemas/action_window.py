@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 
-@dataclass(frozen=True, slots=True)
-class BufferedAction:
-    """One sender's latest motor action as move-robot keeps it.
+class BufferedAction(NamedTuple):
+    """One sender's latest motor action as move-robot keeps it (an immutable named tuple).
 
     Parameters
     ----------
@@ -25,9 +24,8 @@ class BufferedAction:
     stamp_s: float
 
 
-@dataclass(frozen=True, slots=True)
-class WindowSum:
-    """What the window holds at one instant.
+class WindowSum(NamedTuple):
+    """What the window holds at one instant (immutable).
 
     Parameters
     ----------
@@ -67,6 +65,8 @@ class ActionWindow:
             raise ValueError(f"window must be a positive number of seconds, got {window_s}")
         self.window_s = window_s
         self._last: dict[str, BufferedAction] = {}
+        self._order: tuple[str, ...] = ()
+        """The senders in ``_last``, sorted (the order of the sums)."""
 
     def add(self, sender: str, action: BufferedAction) -> None:
         """Store ``action`` as the latest one of ``sender`` (an older stamp is ignored).
@@ -79,13 +79,16 @@ class ActionWindow:
             The action and its arrival time.
         """
         previous = self._last.get(sender)
-        if previous is not None and action.stamp_s < previous.stamp_s:
+        if previous is None:
+            self._order = tuple(sorted((*self._last, sender)))
+        elif action.stamp_s < previous.stamp_s:
             return
         self._last[sender] = action
 
     def clear(self) -> None:
         """Forget every stored action, latched interrupts included."""
         self._last.clear()
+        self._order = ()
 
     def compose(self, now_s: float) -> WindowSum:
         """Return the sum of the window at bus time ``now_s``.
@@ -103,16 +106,15 @@ class ActionWindow:
         limit_s = self.window_s + 1e-12
         interrupted: list[str] = []
         counted: list[str] = []
-        xs: list[float] = []
-        ys: list[float] = []
-        for sender in sorted(last):  # one pass in sender order (the order of the sums)
+        x = y = 0.0
+        for sender in self._order:  # one pass in sender order (the order of the sums)
             action = last[sender]
             if action.interrupt:
                 interrupted.append(sender)
             elif now_s - action.stamp_s <= limit_s:
                 counted.append(sender)
-                xs.append(action.x_mps)
-                ys.append(action.y_mps)
+                x += action.x_mps
+                y += action.y_mps
         if interrupted:
             return WindowSum(0.0, 0.0, tuple(interrupted), tuple(counted))
-        return WindowSum(sum(xs), sum(ys), (), tuple(counted))
+        return WindowSum(x, y, (), tuple(counted))

@@ -70,4 +70,9 @@ def split_drive(
         omega_radps = config.heading_gain_per_s * error_rad
         if config.curvature_feedforward:
             omega_radps += v_mps * curvature_per_m
-    return (_clamp(v_mps, config.max_speed_mps), _clamp(omega_radps, config.max_turn_radps))
+    # _clamp inlined (this runs on every drive command): the same values
+    limit = config.max_speed_mps
+    v_mps = -limit if v_mps < -limit else limit if v_mps > limit else v_mps
+    limit = config.max_turn_radps
+    omega_radps = -limit if omega_radps < -limit else limit if omega_radps > limit else omega_radps
+    return (v_mps, omega_radps)
