@@ -123,7 +123,9 @@ def test_issue_6_merging_robots_yield_to_transit_traffic(fleet_run) -> None:
 
 
 def test_issue_6_an_obstacle_beside_the_line_on_the_loop_is_overtaken() -> None:
-    # a stalled robot-sized obstacle 3 cm right of the centre line, inside the transit band
+    # a stalled robot-sized obstacle 3 cm right of the centre line, inside the transit band, on
+    # a longer route (on, left and right of the line, a stopped robot and a blocked band:
+    # tests/scenario/test_overtaking.py)
     x_m, y_m = 3.2, LOOP_Y_M - 0.03
     fleet, summary = run(
         {
