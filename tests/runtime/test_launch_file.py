@@ -75,3 +75,28 @@ def test_bad_launch_files(tmp_path: Path, text: str, message: str) -> None:
     with pytest.raises(InputError, match=message) as info:
         load_launch_file(_write(tmp_path, text))
     assert "fleet.yaml" in str(info.value) or "mapping" in str(info.value)
+
+
+def test_niceness_of_the_hub_and_the_nodes(tmp_path: Path) -> None:
+    path = _write(
+        tmp_path,
+        "scenario: default\nrobots: 1\nnice: -5\n"
+        "nodes:\n  - {kind: sim, nice: -10}\n  - {kind: planner}\n",
+    )
+    launch = load_launch_file(path)
+    assert launch.nice == -5
+    assert [spec.nice for spec in launch.nodes_of("local")] == [-10, -5]
+    bad = _write(tmp_path, "scenario: default\nnodes:\n  - {kind: sim, nice: -30}\n")
+    with pytest.raises(InputError, match=r"node 1: nice must be an integer in \[-20, 19\]"):
+        load_launch_file(bad)
+
+
+def test_niced_commands_are_relative_to_our_own_niceness() -> None:
+    import os
+
+    from auranav.runtime.processes import niced
+
+    own = os.nice(0)
+    assert niced(["x"], None) == ["x"]
+    assert niced(["x"], own) == ["x"]
+    assert niced(["x"], min(19, own + 3)) == ["nice", "-n", str(min(19, own + 3) - own), "x"]
