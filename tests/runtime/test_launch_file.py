@@ -100,3 +100,8 @@ def test_niced_commands_are_relative_to_our_own_niceness() -> None:
     assert niced(["x"], None) == ["x"]
     assert niced(["x"], own) == ["x"]
     assert niced(["x"], min(19, own + 3)) == ["nice", "-n", str(min(19, own + 3) - own), "x"]
+
+
+def test_data_dir_can_be_replaced(tmp_path: Path) -> None:
+    launch = load_launch_file(REALTIME_SCENARIO.parent / "fleet.yaml").with_data_dir(tmp_path)
+    assert {spec.data_dir for _, spec in launch.nodes} == {tmp_path}

@@ -24,6 +24,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     p.add_argument("file", help="the launch file (YAML)")
     p.add_argument("--machine", help="the machine profile to start (default: the first)")
     p.add_argument("--log-dir", default="out/launch", help="directory of the node logs")
+    p.add_argument(
+        "--data-dir", help="the planner's order store directory (default: the file's data_dir)"
+    )
     p.add_argument("--restart", action="store_true", help="restart nodes that end")
     p.add_argument("--quiet", action="store_true", help="do not echo the nodes' output")
     p.set_defaults(handler=run)
@@ -48,6 +51,8 @@ def run(args: argparse.Namespace) -> int:
 
     configure_logging()
     launch = load_launch_file(Path(args.file))
+    if args.data_dir:
+        launch = launch.with_data_dir(Path(args.data_dir))
     machine = args.machine or next(iter(launch.machines))
     launcher = Launcher(
         launch, machine, log_dir=Path(args.log_dir), restart=args.restart, echo=not args.quiet

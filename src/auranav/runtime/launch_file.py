@@ -31,7 +31,7 @@ root or CAP_SYS_NICE; without it the nodes run at the inherited niceness (with a
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -98,6 +98,22 @@ class LaunchFile:
     nodes: list[tuple[str, NodeSpec]] = field(default_factory=list)
     grace_s: float = 3.0
     nice: int | None = None
+
+    def with_data_dir(self, data_dir: Path) -> LaunchFile:
+        """Return this launch with every node's ``data_dir`` replaced (``--data-dir``).
+
+        Parameters
+        ----------
+        data_dir : Path
+            The planner's order store directory.
+
+        Returns
+        -------
+        LaunchFile
+            A copy.
+        """
+        nodes = [(where, replace(spec, data_dir=data_dir)) for where, spec in self.nodes]
+        return replace(self, nodes=nodes)
 
     def nodes_of(self, machine: str) -> list[NodeSpec]:
         """Return the nodes of one machine.
