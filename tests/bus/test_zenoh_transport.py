@@ -27,6 +27,8 @@ from auranav.bus.zenoh_transport import ZenohTransport
 from auranav.bus.zenoh_wire import FRAME_MAGIC, decode_frame, encode_frame
 from auranav.errors import InputError
 
+pytestmark = pytest.mark.timeout(60)
+
 
 @pytest.fixture
 def codec() -> Codec:

@@ -11,6 +11,8 @@ from auranav.runtime.launch_file import load_launch_file
 from auranav.runtime.launcher import member_endpoint, node_command
 from auranav.runtime.nodes import REALTIME_SCENARIO
 
+pytestmark = pytest.mark.timeout(60)
+
 
 def _write(tmp_path: Path, text: str) -> Path:
     path = tmp_path / "fleet.yaml"

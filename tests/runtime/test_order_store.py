@@ -10,6 +10,8 @@ import pytest
 from auranav.errors import InputError
 from auranav.runtime.order_store import RESTART_REASON, OrderStore, OrderStoreError
 
+pytestmark = pytest.mark.timeout(30)
+
 
 def test_orders_live_through_reopening_and_never_start_twice(tmp_path: Path) -> None:
     store = OrderStore.in_directory(tmp_path / "data")

@@ -6,6 +6,8 @@ import pytest
 
 from auranav.runtime.nodes import MAX_CATCH_UP_S, WallClockStepper
 
+pytestmark = pytest.mark.timeout(10)
+
 
 class _Clock:
     def __init__(self) -> None:
