@@ -10,8 +10,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
-from typing import Generic, TypeVar
+from typing import Generic, NamedTuple, TypeVar
 
 from auranav.bus import topics
 from auranav.bus.bus import Bus
@@ -23,9 +22,8 @@ M = TypeVar("M", bound=Message)
 V = TypeVar("V")
 
 
-@dataclass(frozen=True, slots=True)
-class Reading(Generic[V]):
-    """A perceived value with its time.
+class Reading(NamedTuple, Generic[V]):
+    """A perceived value with its time (an immutable named tuple: made on every read).
 
     Parameters
     ----------

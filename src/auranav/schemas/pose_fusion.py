@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 from auranav.schemas.planar import Pose2, wrap_angle
 
 
-@dataclass(frozen=True, slots=True)
-class PoseEstimate:
-    """A fused pose with the ages of its sources.
+class PoseEstimate(NamedTuple):
+    """A fused pose with the ages of its sources (an immutable named tuple).
 
     Parameters
     ----------
