@@ -13,9 +13,11 @@ Cross-track error: noise-free tracking log against the loop's exact centre line,
 over moving samples, after the first 0.3 m. Then the full stack (simulator, beacon, field cache,
 schema controllers, plan sequencers, mission planner, traffic manager) on the AAL with 1, 5, 10
 and 20 robots of the default scenario for a fixed simulated time: real-time factor (simulated
-seconds per wall second of the run), the control rates as scheduled on the executor, how many
-robots started an order (a fleet run is cut at a fixed time, so open orders fail then: that is
-expected, and their log lines are silenced here) and the process's peak memory so far.
+seconds per wall second of the run; "cpu x" divides by the process's CPU time instead, the
+figure to read on a machine shared with other work), the control rates as scheduled on the
+executor, how many robots started an order (a fleet run is cut at a fixed time, so open orders
+fail then: that is expected, and their log lines are silenced here), the worst mean cross-track
+error of a started order and the process's peak memory so far.
 
 Run: ``.venv/bin/python bench/bench_tracking.py [--quick]``.
 """
@@ -34,6 +36,7 @@ from auranav.scenario.loop_lap import loop_course, run_laps
 from auranav.scenario.runner import FleetRun
 from auranav.scenario.spec import load_scenario, with_robot_count
 from auranav.schemas.config import SchemaConfig
+from auranav.schemas.controller import FEEDBACK_PERIOD_S
 from auranav.schemas.line_follower import LineFollowerConfig
 from auranav.sim.config import SimConfig
 
@@ -43,6 +46,10 @@ THESIS_STRAIGHT_MPS = 0.05 * 1.5 * 1.5
 
 def peak_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def verdict(ok: bool) -> str:
+    return "PASS" if ok else "FAIL"
 
 
 def scheduled_rates(run: FleetRun) -> str:
@@ -120,10 +127,12 @@ def main() -> int:
         )
     a, b = results[runs[0][0]], results[runs[1][0]]
     c = [results[runs[2][0]], results[runs[3][0]]]
+    thesis_ratio = a.xte.mean_mm / b.xte.mean_mm
+    pid_ratio = a.xte.mean_mm / min(x.xte.mean_mm for x in c)
     print(
-        f"default / thesis mean xte: {a.xte.mean_mm / b.xte.mean_mm:.2f} (target <= 0.5); "
-        f"default / best PID: {a.xte.mean_mm / min(x.xte.mean_mm for x in c):.2f} "
-        "(target <= 1)"
+        f"default mean xte {a.xte.mean_mm:.2f} mm (target <= 2: {verdict(a.xte.mean_mm <= 2.0)}); "
+        f"default / thesis: {thesis_ratio:.2f} (target <= 0.5: {verdict(thesis_ratio <= 0.5)}); "
+        f"default / best PID: {pid_ratio:.2f} (target <= 1: {verdict(pid_ratio <= 1.0)})"
     )
     base = load_scenario("default")
     logging.getLogger("auranav").setLevel(logging.ERROR)  # time-limit failures are expected
@@ -135,22 +144,30 @@ def main() -> int:
             print(
                 f"\nfull stack on the AAL (default scenario), {fleet_s:g} s simulated each; "
                 f"rates as scheduled: {scheduled_rates(run)} (per robot: schemas, plan "
-                "sequencer, escape; shared: sim = one simulator step + sensor publishing)"
+                "sequencer, escape; shared: sim = one simulator step + sensor publishing; schema "
+                f"action feedback at most {1 / FEEDBACK_PERIOD_S:g} Hz)"
             )
             print(
-                f"{'robots':>6s} {'wall s':>7s} {'real-time x':>11s} {'target':>7s} "
-                f"{'robots with an order':>20s} {'orders done':>11s} {'peak MB':>8s}"
+                f"{'robots':>6s} {'wall s':>7s} {'real-time x':>11s} {'cpu x':>6s} {'target':>13s} "
+                f"{'robots with an order':>20s} {'orders done':>11s} "
+                f"{'worst order xte mm':>18s} {'peak MB':>8s}"
             )
             header = True
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         summary = run.run()
         wall = time.perf_counter() - start
+        cpu_rtf = summary.sim_time_s / (time.process_time() - start_cpu)
         started = {o.robot for o in summary.orders if math.isfinite(o.start_s)}
         done = sum(o.status == "succeeded" for o in summary.orders)
-        target = {5: ">= 20", 10: ">= 10"}.get(n, "")
+        goal = {5: 20.0, 10: 10.0}.get(n)
+        rtf = summary.real_time_factor
+        target = f">= {goal:g} {verdict(rtf >= goal)}" if goal else ""
+        # mean cross-track error of each started order (also those cut by the time limit)
+        xte = [o.mean_xte_mm for o in summary.orders if math.isfinite(o.mean_xte_mm)]
+        worst = f"{max(xte):.2f} {verdict(max(xte) <= 2.0)}" if xte else "-"
         print(
-            f"{n:6d} {wall:7.1f} {summary.real_time_factor:11.1f} {target:>7s} "
-            f"{len(started):>14d} of {n:<3d} {done:11d} {peak_mb():8.0f}",
+            f"{n:6d} {wall:7.1f} {rtf:11.1f} {cpu_rtf:6.1f} {target:>13s} "
+            f"{len(started):>14d} of {n:<3d} {done:11d} {worst:>18s} {peak_mb():8.0f}",
             flush=True,
         )
     return 0
