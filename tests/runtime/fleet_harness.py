@@ -25,6 +25,7 @@ import time
 from pathlib import Path
 
 from auranav.bus.messages import Odometry
+from auranav.bus.zenoh_liveliness import ComponentId
 from auranav.runtime.client import FleetClient
 from auranav.runtime.launch_file import load_launch_file
 from auranav.runtime.launcher import node_command
@@ -127,6 +128,14 @@ class Fleet:
         return process.start()
 
 
+def wait_until_alive(client: FleetClient, component: ComponentId, timeout_s: float = 15.0) -> None:
+    """Wait until ``client`` sees ``component``'s liveliness token (a READY line comes first)."""
+    seen = client.executor.run_until_done(
+        lambda: component in client.components(), timeout_s=timeout_s
+    )
+    assert seen, f"{component} not alive within {timeout_s:g} s"
+
+
 class SpeedWatch:
     """The odometry speeds of one robot, with the stamps in ``time.monotonic()`` seconds.
 
@@ -149,11 +158,12 @@ class SpeedWatch:
             lambda m: self.samples.append((m.stamp_s / speed, abs(m.v_mps))),
         )
 
-    def moving(self, timeout_s: float) -> bool:
-        """Return whether the robot drives faster than 2 cm/s within ``timeout_s``."""
+    def moving(self, timeout_s: float, *, faster_than_mps: float = 0.02) -> bool:
+        """Return whether the robot drives faster than ``faster_than_mps`` within ``timeout_s``."""
         start = len(self.samples)
         return self.client.executor.run_until_done(
-            lambda: any(v > 0.02 for _, v in self.samples[start:]), timeout_s=timeout_s
+            lambda: any(v > faster_than_mps for _, v in self.samples[start:]),
+            timeout_s=timeout_s,
         )
 
     def stopped_after(self, t0: float, *, settle_s: float = 1.0, timeout_s: float = 10.0) -> float:

@@ -13,12 +13,12 @@ import os
 from collections.abc import Iterator
 
 import pytest
-from fleet_harness import Fleet, SpeedWatch
+from fleet_harness import Fleet, SpeedWatch, wait_until_alive
 
 from auranav.bus.zenoh_config import ZenohSettings, free_loopback_endpoint
 from auranav.bus.zenoh_liveliness import ComponentId
 from auranav.planning.messages import OrderStatus
-from auranav.runtime.client import FleetClient
+from auranav.runtime.client import PLANNER, FleetClient
 
 ROBOT = "amiro1"
 OTHERS = "amiro1_schemas"
@@ -26,7 +26,7 @@ LAUNCH = """
 scenario: {scenario}
 robots: 1
 data_dir: data
-grace_s: 3
+grace_s: 10
 nice: -5
 machines:
   local: {{hub: {hub}}}
@@ -37,6 +37,8 @@ nodes:
   - {{kind: controller, robot: amiro1, name: amiro1_schemas,
       schemas: [wait_for_obstacle, avoid_obstacle, move_to_target, stay_on_path]}}
 """
+CRUISING_MPS = 0.06
+"""A kill comes once the robot drives at least this fast (the default preset cruises at 0.1)."""
 STOP_WITHIN_S = 0.5
 """The issue's bar: a robot whose motor-schema process dies stops within this long."""
 
@@ -79,7 +81,7 @@ def test_kill_9_of_a_motor_schema_process_stops_the_robot_and_it_resumes(
     fleet: Fleet, client: FleetClient
 ) -> None:
     watch = SpeedWatch(client, ROBOT, fleet.speed)
-    assert watch.moving(timeout_s=20)
+    assert watch.moving(timeout_s=20, faster_than_mps=CRUISING_MPS)  # not just starting
     killed_at = fleet.kill(OTHERS)
     stop_s = watch.stopped_after(killed_at)
     print(f"motor schemas killed: robot below 1 cm/s after {stop_s:.3f} s")
@@ -97,7 +99,7 @@ def test_kill_9_of_a_motor_schema_process_stops_the_robot_and_it_resumes(
 @pytest.mark.timeout(120)
 def test_kill_9_of_move_robot_the_watchdog_stops_the_robot(fleet: Fleet, client) -> None:
     watch = SpeedWatch(client, ROBOT, fleet.speed)
-    assert watch.moving(timeout_s=20)
+    assert watch.moving(timeout_s=20, faster_than_mps=CRUISING_MPS)  # not just starting
     killed_at = fleet.kill("amiro1_move_robot")
     stop_s = watch.stopped_after(killed_at)
     print(f"move-robot killed: robot below 1 cm/s after {stop_s:.3f} s")
@@ -129,9 +131,11 @@ def test_orders_survive_a_planner_restart_and_none_runs_twice(fleet: Fleet, clie
     assert [o.order_id for o in before] == list(range(1, len(before) + 1))
     assert before[0].status is OrderStatus.RUNNING and len(before) >= 2
     fleet.kill("planner")
-    client.executor.run_for(0.5)
-    assert ComponentId("_fleet", "mission_planner") not in client.components()
+    assert client.executor.run_until_done(
+        lambda: PLANNER not in client.components(), timeout_s=5
+    ), "the killed planner still looks alive"
     fleet.restart("planner")
+    wait_until_alive(client, PLANNER)
     after = client.orders()
     assert [o.order_id for o in after] == [o.order_id for o in before]  # none lost, none new
     assert [(o.robot, o.station) for o in after] == [(o.robot, o.station) for o in before]

@@ -18,7 +18,7 @@ import time
 from collections.abc import Iterator
 
 import pytest
-from fleet_harness import Fleet
+from fleet_harness import Fleet, wait_until_alive
 
 from auranav.bus.zenoh_config import ZenohSettings, free_loopback_endpoint
 from auranav.planning.messages import OrderReport, OrderStatus
@@ -28,7 +28,7 @@ LAUNCH = """
 scenario: {scenario}
 speed: 2.0
 data_dir: data
-grace_s: 3
+grace_s: 10
 nice: -5
 machines:
   local: {{hub: {hub}}}
@@ -111,6 +111,7 @@ def test_planner_kill_9_and_restart_no_order_lost_or_run_twice(
         lambda: PLANNER not in client.components(), timeout_s=5
     ), "the killed planner still looks alive"
     fleet.restart("planner")
+    wait_until_alive(client, PLANNER)
     after = client.orders()
     assert after == before  # every field: none lost, none new, none started again
     follower = fleet.client_process("order", "order", "amiro1", "Testing", "--timeout", "60")

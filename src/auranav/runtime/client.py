@@ -38,6 +38,9 @@ PLANNER = ComponentId(FLEET, "mission_planner")
 """The liveliness id of the mission planner."""
 CALL_TIMEOUT_S = 2.0
 """Timeout of one service call, seconds."""
+ALIVE_QUERY_TIMEOUT_S = 2.0
+"""Longest wait for the answers of a liveliness query (it ends as soon as the hub has answered;
+a short limit made a client starved on a loaded machine report a running planner missing)."""
 
 
 class FleetClientError(AuranavError):
@@ -71,7 +74,7 @@ class FleetClient:
         set of ComponentId
             From their liveliness tokens.
         """
-        return self.transport.alive_now()
+        return self.transport.alive_now(timeout_s=ALIVE_QUERY_TIMEOUT_S)
 
     def _require_planner(self) -> None:
         if PLANNER not in self.components():

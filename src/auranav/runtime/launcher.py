@@ -16,6 +16,7 @@ import os
 import signal
 import sys
 import threading
+import time
 from pathlib import Path
 from types import FrameType
 
@@ -193,8 +194,9 @@ class Launcher:
         """SIGTERM every child, SIGKILL what is left after the grace period, close the hub."""
         for child in self.children:
             child.terminate()
+        deadline = time.monotonic() + self.launch.grace_s
         for child in self.children:
-            code = child.stop(self.launch.grace_s)
+            code = child.stop(max(0.0, deadline - time.monotonic()), terminate=False)
             _log.info("node %s stopped (code %s)", child.name, code)
         if self._hub is not None:
             self._hub.close()

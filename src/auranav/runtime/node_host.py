@@ -120,8 +120,12 @@ class NodeHost:
             while not self._stop.is_set():
                 self.executor.spin()
         finally:
-            for signum, handler in previous.items():
-                signal.signal(signum, handler)
-            self.transport.close()
-            _log.info("%s stopped", self.name)
+            # handlers stay until the transport is closed: a second SIGTERM during the shutdown
+            # must not kill the process half-way (exit code -15 instead of 0)
+            try:
+                self.transport.close()
+                _log.info("%s stopped", self.name)
+            finally:
+                for signum, handler in previous.items():
+                    signal.signal(signum, handler)
         return 0

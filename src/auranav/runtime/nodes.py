@@ -39,6 +39,7 @@ from auranav.planning.messages import PlanState, plan_state_topic
 from auranav.planning.mission_planner import MissionPlanner
 from auranav.planning.path_sequencer import PathSequencer
 from auranav.planning.plan_sequencer import PlanSequencer
+from auranav.planning.progress import Progress, ProgressMonitor
 from auranav.planning.traffic import TrafficManager, serve_traffic, traffic_map_from_graph
 from auranav.planning.world_topology import WorldTopology
 from auranav.runtime.node_host import NodeHost
@@ -407,6 +408,7 @@ def _planner(host: NodeHost, scenario: Scenario, data_dir: Path) -> PlannerParts
         planner.add_robot(sequencer, location)
         guard = SchemaGuard(bus, host.transport, robot.name)
         executor.add(guard.tick, rate_hz=GUARD_RATE_HZ, name=f"{robot.name}/guard")
+        _wait_while_down(sequencer, guard)
         guards[robot.name] = guard
         host.declare_alive(ComponentId(robot.name, "plan_sequencer"))
     planner.add_to(executor)
@@ -423,6 +425,34 @@ def _planner(host: NodeHost, scenario: Scenario, data_dir: Path) -> PlannerParts
     host.declare_alive(ComponentId(FLEET, "mission_planner"))
     _log.info("mission planner: robots %s, orders in %s", ", ".join(robots), store.path)
     return PlannerParts(mission, sequencers, guards)
+
+
+class _GuardedProgress(ProgressMonitor):
+    """A plan sequencer's progress monitor that counts time with a motor schema down as waiting.
+
+    The guard stops the robot while a schema process is down; without this the plan sequencer
+    would call it stalled after ``stall_window_s`` (6 s) and re-plan, sending goals to the dead
+    server, and fail the order ("no server ... accepted the goal"), although the robot resumes
+    when the process returns (a restart on a loaded machine can take longer than the window).
+    """
+
+    def __init__(self, window_s: float, distance_m: float, guard: SchemaGuard) -> None:
+        super().__init__(window_s, distance_m)
+        self.guard = guard
+
+    def observe(
+        self, t_s: float, position_m: tuple[float, float] | None, *, waiting: bool
+    ) -> Progress:
+        """Observe as the base class, waiting also while a schema of the guard is down."""
+        return super().observe(t_s, position_m, waiting=waiting or bool(self.guard.down))
+
+
+def _wait_while_down(sequencer: PlanSequencer, guard: SchemaGuard) -> None:
+    # The plan sequencer has no public way to suspend its stall watch (requested from the
+    # planning helper: e.g. PlanSequencer.progress_monitor or a hold that does not publish
+    # traffic feedback); until then its monitor is replaced by the guarded one.
+    monitor = sequencer._monitor
+    sequencer._monitor = _GuardedProgress(monitor.stall_window_s, monitor.stall_distance_m, guard)
 
 
 def _start_location(world, topology: WorldTopology, robot) -> int:  # type: ignore[no-untyped-def]

@@ -259,13 +259,15 @@ class ManagedProcess:
         """
         return None if self._popen is None else self._popen.poll()
 
-    def stop(self, grace_s: float = DEFAULT_GRACE_S) -> int | None:
+    def stop(self, grace_s: float = DEFAULT_GRACE_S, *, terminate: bool = True) -> int | None:
         """Send SIGTERM to the child's group, wait ``grace_s``, then SIGKILL; wait for the exit.
 
         Parameters
         ----------
         grace_s : float
             Seconds between SIGTERM and SIGKILL.
+        terminate : bool
+            Send the SIGTERM (False: :meth:`terminate` has sent it already; only wait and kill).
 
         Returns
         -------
@@ -275,7 +277,8 @@ class ManagedProcess:
         if self._popen is None:
             return None
         if self._popen.poll() is None:
-            self._signal(signal.SIGTERM)
+            if terminate:
+                self._signal(signal.SIGTERM)
             try:
                 self._popen.wait(timeout=grace_s)
             except subprocess.TimeoutExpired:
