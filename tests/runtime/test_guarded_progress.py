@@ -1,0 +1,22 @@
+"""A plan sequencer's stall watch counts time with a motor schema down as waiting."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import pytest
+
+from auranav.planning.progress import Progress
+from auranav.runtime.nodes import _GuardedProgress
+
+pytestmark = pytest.mark.timeout(10)
+
+
+def test_no_stall_while_a_schema_is_down_and_a_stall_after_it_returns() -> None:
+    guard = SimpleNamespace(down={"move_robot"})
+    monitor = _GuardedProgress(6.0, 0.02, guard)  # type: ignore[arg-type]
+    for t in range(0, 30):  # 30 s standing still, move-robot's process down
+        assert monitor.observe(float(t), (1.0, 1.0), waiting=False) is Progress.WAITING
+    guard.down = set()  # back: a whole window of standing still is a stall again
+    verdicts = [monitor.observe(30.0 + t, (1.0, 1.0), waiting=False) for t in range(1, 8)]
+    assert verdicts[:5] == [Progress.MOVING] * 5 and verdicts[-1] is Progress.STALLED
