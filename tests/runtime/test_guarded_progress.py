@@ -18,5 +18,6 @@ def test_no_stall_while_a_schema_is_down_and_a_stall_after_it_returns() -> None:
     for t in range(0, 30):  # 30 s standing still, move-robot's process down
         assert monitor.observe(float(t), (1.0, 1.0), waiting=False) is Progress.WAITING
     guard.down = set()  # back: a whole window of standing still is a stall again
-    verdicts = [monitor.observe(30.0 + t, (1.0, 1.0), waiting=False) for t in range(1, 8)]
-    assert verdicts[:5] == [Progress.MOVING] * 5 and verdicts[-1] is Progress.STALLED
+    verdicts = [monitor.observe(float(t), (1.0, 1.0), waiting=False) for t in range(30, 36)]
+    # the window restarted at the last waiting observation (29 s): stalled 6 s later
+    assert verdicts == [Progress.MOVING] * 5 + [Progress.STALLED]
