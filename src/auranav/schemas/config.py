@@ -251,8 +251,10 @@ class AvoidObstacleConfig:
         The guard lets go when every guard reading is below the response at this distance
         (hysteresis; > ``stop_distance_m``).
     guard_sensors : tuple of int
-        Ring sensors the guard watches (the front pair 3 and 4: a side sensor would stop the
-        robot while it passes an obstacle close beside it).
+        Ring sensors the guard watches: 2-5, so a robot pressed sideways into what it passes
+        (the stay-on-path pull near the band edge against the outer vector) stops too. 12 mm
+        is below the clearance of a normal pass (at least 12.7 mm in the tuning sweep) and,
+        at 0.1 m/s with the ring read at 25 Hz, leaves about 4 mm to stop.
     blocked_timeout_s, blocked_distance_m : float
         Blocked: the front sensors see something (or the guard holds the robot) and the robot
         moved less than ``blocked_distance_m`` in ``blocked_timeout_s`` while nobody inhibits
@@ -270,9 +272,9 @@ class AvoidObstacleConfig:
     full_scale_ticks: float = field(default_factory=lambda: float(round(ring_ticks_at(0.05))))
     linear_in_distance: bool = True
     path_yield: float = 0.5
-    stop_distance_m: float = 0.02
-    release_distance_m: float = 0.03
-    guard_sensors: tuple[int, ...] = (3, 4)
+    stop_distance_m: float = 0.012
+    release_distance_m: float = 0.02
+    guard_sensors: tuple[int, ...] = FRONT_RING_SENSORS
     blocked_timeout_s: float = 4.0
     blocked_distance_m: float = 0.02
     period_s: float = 0.01
