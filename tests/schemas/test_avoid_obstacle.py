@@ -72,7 +72,7 @@ def test_guard_stops_releases_with_hysteresis_and_fails_when_blocked(rig):
         assert out[-1].kind is kind, t
         if kind is ActionKind.INTERRUPT:
             assert (out[-1].x_mps, out[-1].y_mps) == (0.0, 0.0)
-            assert schema.feedback_message.startswith(("stopped: front ring", "blocked")), t
+            assert schema.feedback_message.startswith(("stopped: front ring", "blocked: ")), t
     assert schema.status is Status.FAILURE
     assert schema.failure_reason == (
         f"blocked: obstacle about {ring_distance_at(stop + 50):.3f} m ahead (front ring "
@@ -103,7 +103,7 @@ def test_cancel_while_held_releases_move_robots_latch(rig):
 
 def test_guard_off_never_interrupts(rig):
     cfg = SchemaConfig.preset("default").with_overrides(
-        {"avoid_obstacle": {"stop_distance_m": 0.0}}
+        {"avoid_obstacle": {"stop_distance_m": 0.0, "side_stop_distance_m": 0.0}}
     )
     out = rig.capture(topics.interconnection(ROBOT), MotorAction)
     schema = AvoidObstacle(ROBOT, cfg)
@@ -112,7 +112,7 @@ def test_guard_off_never_interrupts(rig):
     for k in range(5):
         rig.at(0.04 * k)
         rig.pose(0.5, 0.5, 0.0)
-        rig.ring(front(60000))
+        rig.ring([0, 0, 60000, 60000, 60000, 60000, 0, 0])
         assert rig.tick(schema) is Status.RUNNING
         assert out[-1].kind is ActionKind.COMMON and not schema.blocked
 
@@ -209,3 +209,30 @@ def test_standing_still_facing_an_obstacle_is_blocked_unless_moving_or_held(
         assert status is expected, t
     if fails:
         assert schema.failure_reason.startswith("blocked: obstacle about 0.09")
+
+
+def test_side_guard_stops_a_robot_pressed_into_what_it_passes(rig):
+    from auranav.amiro.ring_sensor import ring_ticks_at
+
+    cfg = SchemaConfig.preset("default")
+    av = cfg.avoid_obstacle
+    out = rig.capture(topics.interconnection(ROBOT), MotorAction)
+    schema = AvoidObstacle(ROBOT, cfg)
+    schema.attach(rig.bus)
+    schema.start()
+    front_stop = ring_ticks_at(av.stop_distance_m)
+    side_stop = ring_ticks_at(av.side_stop_distance_m)
+    assert side_stop > front_stop  # the sides stop closer
+    script = [  # time, sensor-5 ticks, blocked after the tick
+        (0.00, front_stop + 10, False),  # would stop the front pair, not a side
+        (0.04, side_stop + 10, True),
+        (0.08, ring_ticks_at(av.side_release_distance_m) - 5, False),
+    ]
+    for t, ticks, blocked in script:
+        rig.at(t)
+        rig.pose(0.5 + t, 0.5, 0.0)
+        rig.ring([0, 0, 0, 0, 0, ticks, 0, 0])
+        assert rig.tick(schema) is Status.RUNNING, t
+        assert schema.blocked is blocked, t
+        kind = ActionKind.INTERRUPT if blocked else ActionKind.COMMON
+        assert out[-1].kind is kind, t

@@ -107,6 +107,10 @@ def test_default_activation_is_linear_in_distance_thesis_in_ticks():
         ({"stop_distance_m": 0.03, "release_distance_m": 0.03}, "must exceed stop_distance_m"),
         ({"guard_sensors": (3, 9)}, "guard_sensors must be ring indices 0..7"),
         ({"guard_sensors": ()}, "guard_sensors must be ring indices 0..7"),
+        (
+            {"side_stop_distance_m": 0.02, "side_release_distance_m": 0.01},
+            "side_release_distance_m must exceed side_stop_distance_m",
+        ),
         ({"blocked_timeout_s": 0}, "blocked_timeout_s must be a positive number"),
     ],
 )
@@ -120,10 +124,18 @@ def test_bad_avoid_settings_fail_with_the_field_name(values, match):
 def test_guard_thresholds_from_distances_and_off_switch():
     from auranav.amiro.ring_sensor import ring_ticks_at
 
-    cfg = AvoidObstacleConfig(stop_distance_m=0.02, release_distance_m=0.03)
-    guard = cfg.guard
-    assert guard is not None and guard.sensors == cfg.guard_sensors
-    assert guard.stop_ticks == pytest.approx(ring_ticks_at(0.02))
-    assert guard.release_ticks == pytest.approx(ring_ticks_at(0.03))
-    assert guard.min_hold_s == 0.0
-    assert AvoidObstacleConfig(stop_distance_m=0.0).guard is None
+    cfg = AvoidObstacleConfig(
+        stop_distance_m=0.02,
+        release_distance_m=0.03,
+        side_stop_distance_m=0.012,
+        side_release_distance_m=0.02,
+    )
+    front, side = cfg.guards
+    assert front.sensors == cfg.guard_sensors == (3, 4) and side.sensors == (2, 5)
+    assert front.stop_ticks == pytest.approx(ring_ticks_at(0.02))
+    assert front.release_ticks == pytest.approx(ring_ticks_at(0.03))
+    assert side.stop_ticks == pytest.approx(ring_ticks_at(0.012))
+    assert side.release_ticks == pytest.approx(ring_ticks_at(0.02))
+    assert front.min_hold_s == side.min_hold_s == 0.0
+    assert AvoidObstacleConfig(stop_distance_m=0.0).guards == (side,)
+    assert AvoidObstacleConfig(stop_distance_m=0.0, side_stop_distance_m=0.0).guards == ()

@@ -10,8 +10,9 @@ path yield
 last-resort guard
     The transit group of the AAL plan (thesis 6.3) has no wait-for-obstacle: nothing would stop
     a robot whose vectors find no way round (an obstacle across the whole band, or an obstacle
-    met exactly at the balance of the two sides). When any guard sensor reads a surface closer
-    than ``stop_distance_m`` the schema sends an INTERRUPT, which stops the robot at once
+    met exactly at the balance of the two sides). When sensor 3 or 4 reads a surface closer
+    than ``stop_distance_m``, or 2 or 5 closer than ``side_stop_distance_m``, the schema sends
+    an INTERRUPT, which stops the robot at once
     (move-robot latches it until this schema sends a common action again, on release or on
     terminate).
 blocked
@@ -75,14 +76,13 @@ class AvoidObstacle(MotorSchema):
         self._ring.setup(bus)
         self._pose = self.pose_source(bus)
         self._feedback: Publisher[Feedback] = bus.publisher(topics.feedback(self.robot), Feedback)
-        guard = self.config.avoid_obstacle.guard
-        self._gate = ObstacleGate(guard) if guard is not None else None
+        self._gates = [ObstacleGate(guard) for guard in self.config.avoid_obstacle.guards]
         self._yield_factor = 1.0
 
     @property
     def blocked(self) -> bool:
         """True while the guard holds the robot."""
-        return self._gate is not None and self._gate.blocked
+        return any(gate.blocked for gate in self._gates)
 
     def _send_yield(self, factor: float) -> None:
         if factor == self._yield_factor:
@@ -95,8 +95,8 @@ class AvoidObstacle(MotorSchema):
 
     def initialise(self) -> None:
         """Open the guard; full stay-on-path; no blockage yet."""
-        if self._gate is not None:
-            self._gate.reset()
+        for gate in self._gates:
+            gate.reset()
         self._send_yield(1.0)
         self._still_since_s: float | None = None
         self._still_at = (0.0, 0.0)
@@ -125,7 +125,9 @@ class AvoidObstacle(MotorSchema):
         reading = self._ring.get()
         ticks = reading.value
         pose = self._pose.get().value
-        held = self._gate is not None and self._gate.update(ticks, reading.stamp_s)
+        held = False
+        for gate in self._gates:  # every gate sees every reading (no short-circuit)
+            held = gate.update(ticks, reading.stamp_s) or held
         near = max(ring_activation(ticks[i], cfg) for i in FRONT_RING_SENSORS)
         still_s = self._blocked_for_s(held or near > 0.0, (pose.x_m, pose.y_m), self.now_s())
         if still_s >= cfg.blocked_timeout_s:
@@ -139,10 +141,10 @@ class AvoidObstacle(MotorSchema):
             )
         if held:
             self.output, self.output_kind = (0.0, 0.0), ActionKind.INTERRUPT
-            nearest = max(ticks[i] for i in cfg.guard_sensors)
+            nearest = max(ticks[i] for i in FRONT_RING_SENSORS)
             self.feedback_message = (
-                f"stopped: front ring {nearest:.0f} ticks (closer than "
-                f"{cfg.stop_distance_m:.3f} m) for {still_s:.1f} s"
+                f"stopped: front ring {nearest:.0f} ticks (about "
+                f"{ring_distance_at(nearest):.3f} m) for {still_s:.1f} s"
             )
             return Status.RUNNING
         if cfg.path_yield > 0.0:
@@ -162,6 +164,6 @@ class AvoidObstacle(MotorSchema):
         if self.blocked and new_status is not Status.FAILURE:
             self.output, self.output_kind = (0.0, 0.0), ActionKind.COMMON
             self._publish()
-        if self._gate is not None:
-            self._gate.reset()
+        for gate in self._gates:
+            gate.reset()
         self._send_yield(1.0)

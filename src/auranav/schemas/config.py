@@ -214,7 +214,7 @@ class AvoidObstacleConfig:
     """avoid-obstacle (eq. 6.1): gains, angles, forward vector and the reading normalisation.
 
     The ratios are the thesis's: alpha_3 = 1.5 alpha_2, alpha_4 = 1.5 alpha_3, alpha_5 = alpha_2,
-    and phi_outer = 2.5 phi_inner. The last-resort guard (``stop_distance_m`` ...) is not the
+    and phi_outer = 2.5 phi_inner. The last-resort guard (``stop_distance_m``, ...) is not the
     thesis's; it is on in both presets, since no preset may let a robot collide.
 
     Parameters
@@ -251,10 +251,13 @@ class AvoidObstacleConfig:
         The guard lets go when every guard reading is below the response at this distance
         (hysteresis; > ``stop_distance_m``).
     guard_sensors : tuple of int
-        Ring sensors the guard watches: 2-5, so a robot pressed sideways into what it passes
-        (the stay-on-path pull near the band edge against the outer vector) stops too. 12 mm
-        is below the clearance of a normal pass (at least 12.7 mm in the tuning sweep) and,
-        at 0.1 m/s with the ring read at 25 Hz, leaves about 4 mm to stop.
+        Ring sensors watched with ``stop_distance_m`` (the front pair 3 and 4).
+    side_stop_distance_m, side_release_distance_m : float
+        The same for the side sensors 2 and 5 (0 switches them off): a robot pressed sideways
+        into what it passes (the stay-on-path pull near the band edge against the outer
+        vector) stops too. Closer than the front pair's: a normal pass keeps at least 12.7 mm
+        in the tuning sweep, and a surface dead ahead reads weaker on 3 and 4 (22.5 deg off
+        their axes) than it is close, so the front pair needs the margin.
     blocked_timeout_s, blocked_distance_m : float
         Blocked: the front sensors see something (or the guard holds the robot) and the robot
         moved less than ``blocked_distance_m`` in ``blocked_timeout_s`` while nobody inhibits
@@ -272,9 +275,11 @@ class AvoidObstacleConfig:
     full_scale_ticks: float = field(default_factory=lambda: float(round(ring_ticks_at(0.05))))
     linear_in_distance: bool = True
     path_yield: float = 0.5
-    stop_distance_m: float = 0.012
-    release_distance_m: float = 0.02
-    guard_sensors: tuple[int, ...] = FRONT_RING_SENSORS
+    stop_distance_m: float = 0.02
+    release_distance_m: float = 0.03
+    guard_sensors: tuple[int, ...] = (3, 4)
+    side_stop_distance_m: float = 0.012
+    side_release_distance_m: float = 0.02
     blocked_timeout_s: float = 4.0
     blocked_distance_m: float = 0.02
     period_s: float = 0.01
@@ -296,17 +301,28 @@ class AvoidObstacleConfig:
                 "AvoidObstacleConfig.linear_in_distance must be true or false, got "
                 f"{self.linear_in_distance!r}"
             )
-        _non_negative(self, "path_yield", "stop_distance_m")
-        _positive(self, "release_distance_m", "blocked_timeout_s", "blocked_distance_m")
+        _non_negative(self, "path_yield", "stop_distance_m", "side_stop_distance_m")
+        _positive(
+            self,
+            "release_distance_m",
+            "side_release_distance_m",
+            "blocked_timeout_s",
+            "blocked_distance_m",
+        )
         if self.path_yield >= 1:
             raise InputError(
                 f"AvoidObstacleConfig.path_yield must be in [0, 1), got {self.path_yield}"
             )
-        if self.release_distance_m <= self.stop_distance_m:
-            raise InputError(
-                "AvoidObstacleConfig.release_distance_m must exceed stop_distance_m, got "
-                f"{self.release_distance_m} <= {self.stop_distance_m}"
+        for prefix in ("", "side_"):
+            stop, release = (
+                getattr(self, f"{prefix}stop_distance_m"),
+                getattr(self, f"{prefix}release_distance_m"),
             )
+            if release <= stop:
+                raise InputError(
+                    f"AvoidObstacleConfig.{prefix}release_distance_m must exceed "
+                    f"{prefix}stop_distance_m, got {release} <= {stop}"
+                )
         if not self.guard_sensors or any(s not in range(8) for s in self.guard_sensors):
             raise InputError(
                 "AvoidObstacleConfig.guard_sensors must be ring indices 0..7, got "
@@ -326,17 +342,24 @@ class AvoidObstacleConfig:
         return 2.5 * self.phi_inner_rad
 
     @property
-    def guard(self) -> WaitForObstacleConfig | None:
-        """The guard's stop/release latch (no hold time), None when the guard is off."""
-        if self.stop_distance_m == 0:
-            return None
-        return WaitForObstacleConfig(
-            sensors=self.guard_sensors,
-            stop_ticks=ring_ticks_at(self.stop_distance_m),
-            release_ticks=ring_ticks_at(self.release_distance_m),
-            min_hold_s=0.0,
-            period_s=self.period_s,
-        )
+    def guards(self) -> tuple[WaitForObstacleConfig, ...]:
+        """The guard's stop/release latches (front pair, sides; no hold time); () when off."""
+        out = []
+        for sensors, stop_m, release_m in (
+            (self.guard_sensors, self.stop_distance_m, self.release_distance_m),
+            ((2, 5), self.side_stop_distance_m, self.side_release_distance_m),
+        ):
+            if stop_m > 0:
+                out.append(
+                    WaitForObstacleConfig(
+                        sensors=tuple(sensors),
+                        stop_ticks=ring_ticks_at(stop_m),
+                        release_ticks=ring_ticks_at(release_m),
+                        min_hold_s=0.0,
+                        period_s=self.period_s,
+                    )
+                )
+        return tuple(out)
 
     @property
     def offset_distance_m(self) -> float:
