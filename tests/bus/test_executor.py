@@ -167,3 +167,17 @@ def test_executor_refuses_a_foreign_clock() -> None:
     executor = Executor(Bus(clock=Frozen()))
     with pytest.raises(TypeError, match="needs a SimClock or a real-time clock"):
         executor.run_until(1.0)
+
+
+def test_a_stop_before_the_run_is_kept_and_used_up() -> None:
+    from auranav.bus import Bus, Executor
+
+    bus = Bus()
+    executor = Executor(bus)
+    ticks: list[int] = []
+    executor.add(lambda: ticks.append(1), 100.0)
+    executor.stop()
+    executor.run_until(1.0)
+    assert ticks == []
+    executor.run_until(0.5)
+    assert len(ticks) == 51

@@ -303,20 +303,28 @@ class Executor:
         self._run(None, None)
 
     def stop(self) -> None:
-        """Make a running :meth:`spin` or ``run_*`` return after the current step."""
+        """Make a running :meth:`spin` or ``run_*`` return after the current step.
+
+        Safe from another thread or a signal handler. A stop requested before the run starts
+        is kept: that run returns at once (the request is used up when a run returns).
+        """
         self._stop = True
         self.bus.transport.wake()
 
     def _run(self, end_ns: int | None, done: Callable[[], bool] | None) -> None:
-        self._stop = False
-        self._spin_buses()
-        if done is not None and done():
-            return
-        clock = self.clock
-        if isinstance(clock, SimClock):
-            self._run_simulated(clock, end_ns, done)
-        else:
-            self._run_real_time(clock, end_ns, done)
+        try:
+            if self._stop:
+                return
+            self._spin_buses()
+            if done is not None and done():
+                return
+            clock = self.clock
+            if isinstance(clock, SimClock):
+                self._run_simulated(clock, end_ns, done)
+            else:
+                self._run_real_time(clock, end_ns, done)
+        finally:
+            self._stop = False
 
     def _run_simulated(
         self, clock: SimClock, end_ns: int | None, done: Callable[[], bool] | None
