@@ -8,22 +8,19 @@ from auranav.bus.bus import Bus, Publisher
 from auranav.bus.future import Future
 from auranav.bus.messages import Message
 from auranav.errors import InputError
-from auranav.schemas.config import SchemaConfig
-from auranav.schemas.get_vectorfield import GetVectorField
 from auranav.schemas.ids import SchemaId
+from auranav.schemas.leg_schema import LegSchema
 from auranav.schemas.messages import LegGoal, SchemaResult
-from auranav.schemas.motor_schema import MotorSchema
 from auranav.schemas.path_curvature import PathCurvature, along_curvature, path_curvature_topic
 from auranav.schemas.perception import get_floor_values, get_rfid
 from auranav.schemas.status import Status
 from auranav.services.beacon import BEACON_WAYPOINT, Waypoint, WaypointAnswer, WaypointQuery
-from auranav.services.field_server import FieldSource
 
 WHEEL_FLOOR_SENSORS = (1, 2)
 """WHEEL_RIGHT and WHEEL_LEFT: both must see the station's crossbar."""
 
 
-class MoveToTarget(MotorSchema):
+class MoveToTarget(LegSchema):
     """Drive along the current leg; succeed when the beacon says its end waypoint is reached.
 
     Output: ``speed_mps`` times the direction of the leg's along field at the pose (no output
@@ -45,11 +42,6 @@ class MoveToTarget(MotorSchema):
     """
 
     schema_id = SchemaId.MOVE_TO_TARGET
-    goal_type = LegGoal
-
-    def __init__(self, robot: str, config: SchemaConfig, fields: FieldSource) -> None:
-        super().__init__(robot, config)
-        self._fields = fields
 
     @property
     def period_s(self) -> float:
@@ -80,14 +72,12 @@ class MoveToTarget(MotorSchema):
         bus : Bus
             The robot's bus.
         """
+        super().setup(bus)
         p = self.config.perception
-        self._pose = self.pose_source(bus)
         self._rfid = get_rfid(self.robot, p.max_rfid_age_s)
         self._rfid.setup(bus)
         self._floor = get_floor_values(self.robot, p.max_floor_age_s)
         self._floor.setup(bus)
-        self._vectorfield = GetVectorField(self._fields, self.config.service_timeout_s)
-        self._vectorfield.setup(bus)
         self._waypoints = bus.service_client(BEACON_WAYPOINT, WaypointQuery, WaypointAnswer)
         self._curvature: Publisher[PathCurvature] = bus.publisher(
             path_curvature_topic(self.robot), PathCurvature
@@ -95,12 +85,10 @@ class MoveToTarget(MotorSchema):
 
     def initialise(self) -> None:
         """Ask for the leg; forget tags seen in an earlier run."""
-        assert isinstance(self.goal, LegGoal)
-        self._vectorfield.request(self.goal)
+        super().initialise()
         self._in_range: set[int] = set()
         self._pending: list[Future[WaypointAnswer]] = []
         self._stop_tag: int | None = None
-        self.feedback_message = "asking the beacon for the leg"
 
     def _ask_about_new_tags(self) -> None:
         assert isinstance(self.goal, LegGoal)

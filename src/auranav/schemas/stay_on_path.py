@@ -2,18 +2,13 @@
 
 from __future__ import annotations
 
-from auranav.bus.bus import Bus
 from auranav.bus.messages import ActionKind
-from auranav.schemas.config import SchemaConfig
-from auranav.schemas.get_vectorfield import GetVectorField
 from auranav.schemas.ids import SchemaId
-from auranav.schemas.messages import LegGoal
-from auranav.schemas.motor_schema import MotorSchema
+from auranav.schemas.leg_schema import LegSchema
 from auranav.schemas.status import Status
-from auranav.services.field_server import FieldSource
 
 
-class StayOnPath(MotorSchema):
+class StayOnPath(LegSchema):
     """Output ``gain_mps`` times the leg's toward field at the pose.
 
     Outside the field's tolerance band the robot is stopped (an INTERRUPT action, which
@@ -31,34 +26,15 @@ class StayOnPath(MotorSchema):
     """
 
     schema_id = SchemaId.STAY_ON_PATH
-    goal_type = LegGoal
-
-    def __init__(self, robot: str, config: SchemaConfig, fields: FieldSource) -> None:
-        super().__init__(robot, config)
-        self._fields = fields
 
     @property
     def period_s(self) -> float:
         """Tick period from ``config.stay_on_path``."""
         return self.config.stay_on_path.period_s
 
-    def setup(self, bus: Bus) -> None:
-        """Connect the pose and the beacon.
-
-        Parameters
-        ----------
-        bus : Bus
-            The robot's bus.
-        """
-        self._pose = self.pose_source(bus)
-        self._vectorfield = GetVectorField(self._fields, self.config.service_timeout_s)
-        self._vectorfield.setup(bus)
-
     def initialise(self) -> None:
         """Ask for the leg."""
-        assert isinstance(self.goal, LegGoal)
-        self._vectorfield.request(self.goal)
-        self.feedback_message = "asking the beacon for the leg"
+        super().initialise()
         self._used: tuple[object, object, tuple[float, float]] | None = None
         """(pose, leg, output) of the last vector computed."""
 
