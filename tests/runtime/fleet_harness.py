@@ -22,11 +22,15 @@ from __future__ import annotations
 import os
 import signal
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
+import pytest
+
 from auranav.bus.messages import Odometry
+from auranav.bus.zenoh_config import ZenohSettings, free_loopback_endpoint
 from auranav.bus.zenoh_liveliness import ComponentId
-from auranav.runtime.client import FleetClient
+from auranav.runtime.client import PLANNER, FleetClient
 from auranav.runtime.launch_file import load_launch_file
 from auranav.runtime.launcher import node_command
 from auranav.runtime.nodes import NodeSpec
@@ -126,6 +130,40 @@ class Fleet:
         process = ManagedProcess(name, auranav_command(*args, "--hub", self.hub), nice=CLIENT_NICE)
         self.extra.append(process)
         return process.start()
+
+
+def running_fleet(
+    tmp_path_factory: pytest.TempPathFactory, folder: str, launch_text: str
+) -> Iterator[Fleet]:
+    """Yield a started fleet in a fresh temporary ``folder``; close it whatever happens.
+
+    For a module-scoped fixture: ``yield from running_fleet(tmp_path_factory, "fleet", LAUNCH)``.
+    """
+    fleet = Fleet(tmp_path_factory.mktemp(folder), free_loopback_endpoint(), launch_text)
+    try:
+        fleet.start()
+        yield fleet
+    finally:
+        fleet.close()
+
+
+def fleet_client(fleet: Fleet) -> Iterator[FleetClient]:
+    """Yield a :class:`FleetClient` on ``fleet``'s hub; close it whatever happens."""
+    client = FleetClient(ZenohSettings(hub=fleet.hub), name="test_client")
+    try:
+        yield client
+    finally:
+        client.close()
+
+
+def restart_planner(fleet: Fleet, client: FleetClient) -> None:
+    """``kill -9`` the planner, wait until ``client`` sees it gone, start it again, wait alive."""
+    fleet.kill("planner")
+    assert client.executor.run_until_done(
+        lambda: PLANNER not in client.components(), timeout_s=5
+    ), "the killed planner still looks alive"
+    fleet.restart("planner")
+    wait_until_alive(client, PLANNER)
 
 
 def wait_until_alive(client: FleetClient, component: ComponentId, timeout_s: float = 15.0) -> None:

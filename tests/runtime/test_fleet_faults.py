@@ -13,12 +13,11 @@ import os
 from collections.abc import Iterator
 
 import pytest
-from fleet_harness import Fleet, SpeedWatch, wait_until_alive
+from fleet_harness import Fleet, SpeedWatch, fleet_client, restart_planner, running_fleet
 
-from auranav.bus.zenoh_config import ZenohSettings, free_loopback_endpoint
 from auranav.bus.zenoh_liveliness import ComponentId
 from auranav.planning.messages import OrderStatus
-from auranav.runtime.client import PLANNER, FleetClient
+from auranav.runtime.client import FleetClient
 
 ROBOT = "amiro1"
 OTHERS = "amiro1_schemas"
@@ -45,21 +44,12 @@ STOP_WITHIN_S = 0.5
 
 @pytest.fixture(scope="module")
 def fleet(tmp_path_factory) -> Iterator[Fleet]:
-    fleet = Fleet(tmp_path_factory.mktemp("fleet"), free_loopback_endpoint(), LAUNCH)
-    try:
-        fleet.start()
-        yield fleet
-    finally:
-        fleet.close()
+    yield from running_fleet(tmp_path_factory, "fleet", LAUNCH)
 
 
 @pytest.fixture
 def client(fleet: Fleet) -> Iterator[FleetClient]:
-    client = FleetClient(ZenohSettings(hub=fleet.hub), name="test_client")
-    try:
-        yield client
-    finally:
-        client.close()
+    yield from fleet_client(fleet)
 
 
 @pytest.mark.timeout(120)
@@ -130,12 +120,7 @@ def test_orders_survive_a_planner_restart_and_none_runs_twice(fleet: Fleet, clie
     before = client.orders()
     assert [o.order_id for o in before] == list(range(1, len(before) + 1))
     assert before[0].status is OrderStatus.RUNNING and len(before) >= 2
-    fleet.kill("planner")
-    assert client.executor.run_until_done(
-        lambda: PLANNER not in client.components(), timeout_s=5
-    ), "the killed planner still looks alive"
-    fleet.restart("planner")
-    wait_until_alive(client, PLANNER)
+    restart_planner(fleet, client)
     after = client.orders()
     assert [o.order_id for o in after] == [o.order_id for o in before]  # none lost, none new
     assert [(o.robot, o.station) for o in after] == [(o.robot, o.station) for o in before]

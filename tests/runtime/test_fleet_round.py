@@ -18,11 +18,10 @@ import time
 from collections.abc import Iterator
 
 import pytest
-from fleet_harness import Fleet, wait_until_alive
+from fleet_harness import Fleet, fleet_client, restart_planner, running_fleet
 
-from auranav.bus.zenoh_config import ZenohSettings, free_loopback_endpoint
 from auranav.planning.messages import OrderReport, OrderStatus
-from auranav.runtime.client import PLANNER, FleetClient
+from auranav.runtime.client import FleetClient
 
 LAUNCH = """
 scenario: {scenario}
@@ -45,21 +44,12 @@ ROUND_WALL_S = 60.0
 
 @pytest.fixture(scope="module")
 def fleet(tmp_path_factory) -> Iterator[Fleet]:
-    fleet = Fleet(tmp_path_factory.mktemp("round"), free_loopback_endpoint(), LAUNCH)
-    try:
-        fleet.start()
-        yield fleet
-    finally:
-        fleet.close()
+    yield from running_fleet(tmp_path_factory, "round", LAUNCH)
 
 
 @pytest.fixture
 def client(fleet: Fleet) -> Iterator[FleetClient]:
-    client = FleetClient(ZenohSettings(hub=fleet.hub), name="test_client")
-    try:
-        yield client
-    finally:
-        client.close()
+    yield from fleet_client(fleet)
 
 
 def _wait_all_ended(client: FleetClient, count: int, timeout_s: float) -> list[OrderReport]:
@@ -106,12 +96,7 @@ def test_planner_kill_9_and_restart_no_order_lost_or_run_twice(
 ) -> None:
     before = client.orders()
     assert [o.status for o in before] == [OrderStatus.SUCCEEDED] * 3, before
-    fleet.kill("planner")
-    assert client.executor.run_until_done(
-        lambda: PLANNER not in client.components(), timeout_s=5
-    ), "the killed planner still looks alive"
-    fleet.restart("planner")
-    wait_until_alive(client, PLANNER)
+    restart_planner(fleet, client)
     after = client.orders()
     assert after == before  # every field: none lost, none new, none started again
     follower = fleet.client_process("order", "order", "amiro1", "Testing", "--timeout", "60")
