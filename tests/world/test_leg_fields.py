@@ -2,6 +2,7 @@ from __future__ import annotations
 
 import time
 import warnings
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -101,6 +102,41 @@ def test_cache_memory_disk_and_corrupt_file(
     assert np.array_equal(third.along.mask, first.along.mask)
     with np.load(path, allow_pickle=False) as data:
         assert str(data["key"]) == str(short_leg.key)
+
+
+def test_cache_files_are_uncompressed_and_compressed_ones_still_load(
+    aal_graph: RouteGraph, short_leg: Leg, tmp_path: Path
+) -> None:
+    cache = LegFieldCache(aal_graph, tmp_path)
+    first = cache.get(short_leg)
+    path = cache.path_of(short_leg.key)
+    assert path is not None
+    with zipfile.ZipFile(path) as archive:
+        assert {i.compress_type for i in archive.infolist()} == {zipfile.ZIP_STORED}
+    with np.load(path, allow_pickle=False) as data:
+        arrays = {name: data[name] for name in data.files}
+    np.savez_compressed(path, **arrays)  # the format written before
+    again = LegFieldCache(aal_graph, tmp_path).get(short_leg.key)
+    assert np.array_equal(again.toward.vectors, first.toward.vectors)
+    assert np.array_equal(again.along.mask, first.along.mask)
+    with zipfile.ZipFile(path) as archive:  # stored anew in the current format
+        assert {i.compress_type for i in archive.infolist()} == {zipfile.ZIP_STORED}
+
+
+def test_preload_makes_legs_resident_once(
+    aal_graph: RouteGraph, short_leg: Leg, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    legs = route(aal_graph, "Stock 1", "Stock 2").legs
+    cache = LegFieldCache(aal_graph, None)
+    assert cache.preload([short_leg, str(short_leg.key)]) == 1
+    assert cache.preload(leg.key for leg in legs) == len({str(leg.key) for leg in legs}) - 1
+
+    def fail(*args: object) -> None:
+        raise AssertionError("should be resident")
+
+    monkeypatch.setattr(leg_fields, "compute_leg_fields", fail)
+    assert all(cache.get(leg) is cache.get(leg.key) for leg in legs)
+    assert cache.preload(legs) == 0
 
 
 def test_cache_refuses_a_key_of_another_world(aal_graph: RouteGraph, short_leg: Leg) -> None:
