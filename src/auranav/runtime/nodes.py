@@ -25,12 +25,10 @@ import logging
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass, field
-from functools import partial
 from pathlib import Path
 
 import numpy as np
 
-from auranav.bus.executor import Executor, Job
 from auranav.bus.zenoh_config import ZenohSettings
 from auranav.bus.zenoh_liveliness import FLEET, AliveEvent, ComponentId
 from auranav.errors import InputError
@@ -275,6 +273,9 @@ class WallClockStepper:
 class SchemaSubset(SchemaController):
     """A schema controller that serves and ticks only some of its schemas.
 
+    It keeps only the hosted schemas in ``schemas``; the base class attaches and schedules
+    exactly those.
+
     Parameters
     ----------
     robot : str
@@ -291,31 +292,6 @@ class SchemaSubset(SchemaController):
         super().__init__(robot, config, fields)
         hosted = frozenset(hosted)
         self.schemas = {i: s for i, s in self.schemas.items() if i in hosted}
-
-    def add_to(self, executor: Executor) -> list[Job]:
-        """Schedule the hosted schemas' ticks at their configured rates.
-
-        Parameters
-        ----------
-        executor : Executor
-            The executor of the robot's bus.
-
-        Returns
-        -------
-        list of Job
-        """
-        for schema_id, schema in self.schemas.items():
-            self.jobs.append(
-                executor.add(
-                    partial(self._tick_quietly, schema_id),
-                    rate_hz=1.0 / schema.period_s,
-                    name=f"{self.robot}/{schema_id.value}",
-                )
-            )
-        return self.jobs
-
-    def _tick_quietly(self, schema_id: SchemaId) -> None:
-        self.tick(schema_id)
 
 
 def _field_server(scenario: Scenario) -> FieldServer:
