@@ -63,7 +63,8 @@ class InProcessTransport:
             The message (encoded right away when a codec is set, so an error names the
             publisher's call site).
         """
-        self._check_open()
+        if self._closed:
+            raise BusError("the transport is closed")
         payload: Message | str = message if self.codec is None else self.codec.dumps(message)
         # deque.append is atomic; a waiter counts itself in before it looks at the queue, so
         # either it sees this message or this sees it waiting and wakes it (no lost wake-up).
@@ -139,31 +140,30 @@ class InProcessTransport:
         """
         count = 0
         queue = self._queue
+        popleft = queue.popleft
         all_subscribers = self._subscribers
-        while True:
-            # popleft is atomic, and subscriber tuples are replaced whole: no lock needed
-            try:
-                topic, payload, original = queue.popleft()
-            except IndexError:
-                return count
-            subscribers = all_subscribers.get(topic, ())
-            count += 1
-            self.delivered_count += 1
-            if count > MAX_DELIVERIES_PER_CALL:
-                raise BusError(
-                    f"delivery did not settle after {MAX_DELIVERIES_PER_CALL} messages "
-                    f"(last on {topic}): callbacks publish in a loop"
-                )
-            message = original
-            if isinstance(payload, str):
-                message = self._decode(payload)
-                if message != original:
+        decoding = self.codec is not None
+        try:
+            while queue:
+                # popleft is atomic, and subscriber tuples are replaced whole: no lock needed
+                try:
+                    topic, payload, message = popleft()
+                except IndexError:  # emptied by another thread's deliver
+                    break
+                count += 1
+                if count > MAX_DELIVERIES_PER_CALL:
                     raise BusError(
-                        f"message on {topic} changed through the codec: {original!r} -> {message!r}"
+                        f"delivery did not settle after {MAX_DELIVERIES_PER_CALL} messages "
+                        f"(last on {topic}): callbacks publish in a loop"
                     )
-            for subscription in subscribers:
-                if subscription.active:
-                    subscription.callback(message)
+                if decoding and isinstance(payload, str):
+                    message = self._checked_copy(topic, payload, message)
+                for subscription in all_subscribers.get(topic, ()):
+                    if subscription.active:
+                        subscription.callback(message)
+        finally:
+            self.delivered_count += count
+        return count
 
     def wait(self, timeout_s: float) -> None:
         """Block until a message is queued, :meth:`wake` is called, or ``timeout_s`` passed.
@@ -199,10 +199,16 @@ class InProcessTransport:
             self._closed = True
             self._condition.notify_all()
 
-    def _decode(self, text: str) -> Message:
+    def _checked_copy(self, topic: str, text: str, original: Message) -> Message:
+        """Decode a message (debug mode); it must equal the original."""
         if self.codec is None:  # pragma: no cover - only reached with a codec
             raise BusError("no codec to decode with")
-        return self.codec.loads(text)
+        message = self.codec.loads(text)
+        if message != original:
+            raise BusError(
+                f"message on {topic} changed through the codec: {original!r} -> {message!r}"
+            )
+        return message
 
     def _check_open(self) -> None:
         if self._closed:

@@ -49,6 +49,8 @@ if TYPE_CHECKING:
 STATIONARY_S = 1.0
 """A robot that moved less than ``STATIONARY_M`` for this long counts as stopped."""
 STATIONARY_M = 0.01
+POSITION_MEMO_SIZE = 4096
+"""Points whose loop position a :class:`TrafficMap` remembers (then it starts afresh)."""
 
 
 @dataclass(frozen=True)
@@ -124,7 +126,10 @@ class TrafficMap:
         self._seg = seg
         self._seg_len = np.hypot(seg[:, 0], seg[:, 1])
         self._s0 = np.concatenate([[0.0], np.cumsum(self._seg_len)[:-1]])
+        self._seg_len_sq = np.maximum(self._seg_len**2, 1e-18)
         self.length_m = float(self._seg_len.sum())
+        self._positions: dict[tuple[float, float], tuple[float, float]] = {}
+        """Memo of :meth:`loop_position` (a robot's position is asked about until it moves)."""
         self.tags_m = dict(tags_m)
         self.side_tracks = tuple(side_tracks)
         for track in self.side_tracks:
@@ -145,15 +150,21 @@ class TrafficMap:
         tuple of float
             ``s`` in [0, length) metres along the travel direction, ``d`` in metres.
         """
-        p = np.asarray(point_m, dtype=np.float64)
+        key = (float(point_m[0]), float(point_m[1]))
+        found = self._positions.get(key)
+        if found is not None:
+            return found
+        p = np.asarray(key, dtype=np.float64)
         rel = p - self.loop_m
-        t = np.clip(
-            np.einsum("ij,ij->i", rel, self._seg) / np.maximum(self._seg_len**2, 1e-18), 0.0, 1.0
-        )
+        t = np.clip(np.einsum("ij,ij->i", rel, self._seg) / self._seg_len_sq, 0.0, 1.0)
         nearest = self.loop_m + t[:, None] * self._seg
         dist = np.hypot(*(p - nearest).T)
         i = int(np.argmin(dist))
-        return float(self._s0[i] + t[i] * self._seg_len[i]), float(dist[i])
+        found = (float(self._s0[i] + t[i] * self._seg_len[i]), float(dist[i]))
+        if len(self._positions) >= POSITION_MEMO_SIZE:
+            self._positions.clear()
+        self._positions[key] = found
+        return found
 
     def point_at(self, s_m: float) -> tuple[float, float]:
         """Return the loop point at arc length ``s_m`` (taken modulo the loop length).

@@ -78,6 +78,12 @@ class SimDriver:
         self._floor_schedule = RateSchedule(rates.floor_publish_hz, rates.step_s)
         self._odom_schedule = RateSchedule(rates.odom_hz, rates.step_s)
         self._ports = {name: _RobotPorts(bus, name) for name in sim.robot_names}
+        ports = [self._ports[name] for name in sim.robot_names]  # in the simulator's row order
+        self._floor_out = tuple(p.floor.publish for p in ports)
+        self._ring_out = tuple(p.ring.publish for p in ports)
+        self._rfid_out = tuple(p.rfid.publish for p in ports)
+        self._odom_out = tuple(p.odom.publish for p in ports)
+        self._pose_out = tuple(p.pose.publish for p in ports)
         self._pending: dict[str, tuple[float, float]] = {}
         for name in sim.robot_names:
             bus.subscribe(topics.cmd_vel(name), DriveCommand, self._command_handler(name))
@@ -136,20 +142,19 @@ class SimDriver:
                 event.y_m,
             )
         updated = info["updated"]
-        names = self.sim.robot_names
         if self._floor_schedule.due(step_index):
-            for name, ticks in zip(names, obs["floor"].tolist(), strict=True):
-                self._ports[name].floor.publish(FloorValues(tuple(ticks), stamp))
+            for publish, ticks in zip(self._floor_out, obs["floor"].tolist(), strict=True):
+                publish(FloorValues(tuple(ticks), stamp))
         if "ring" in updated:
-            for name, ticks in zip(names, obs["ring"].tolist(), strict=True):
-                self._ports[name].ring.publish(RingValues(tuple(ticks), stamp))
+            for publish, ticks in zip(self._ring_out, obs["ring"].tolist(), strict=True):
+                publish(RingValues(tuple(ticks), stamp))
         if "rfid" in updated:
-            for name, tag_ids in zip(names, obs["rfid"], strict=True):
-                self._ports[name].rfid.publish(RfidReading(tag_ids, stamp))
+            for publish, tag_ids in zip(self._rfid_out, obs["rfid"], strict=True):
+                publish(RfidReading(tag_ids, stamp))
         if self._odom_schedule.due(step_index):
-            rows = zip(names, obs["odom"].tolist(), obs["odom_twist"].tolist(), strict=True)
-            for name, (x, y, th), (v, w) in rows:
-                self._ports[name].odom.publish(Odometry(Pose2D(x, y, th), v, w, stamp))
+            odom, twist = obs["odom"].tolist(), obs["odom_twist"].tolist()
+            for publish, (x, y, th), (v, w) in zip(self._odom_out, odom, twist, strict=True):
+                publish(Odometry(Pose2D(x, y, th), v, w, stamp))
         if "pose" in updated:
-            for name, (x, y, th) in zip(names, obs["pose"].tolist(), strict=True):
-                self._ports[name].pose.publish(PoseFix(Pose2D(x, y, th), stamp))
+            for publish, (x, y, th) in zip(self._pose_out, obs["pose"].tolist(), strict=True):
+                publish(PoseFix(Pose2D(x, y, th), stamp))
