@@ -20,7 +20,11 @@ def test_publishes_world_frame_avoidance_right_of_front_left_left_of_front_right
     rig.pose(0.5, 0.5, heading)
     forward = (math.cos(heading), math.sin(heading))
     left = (-math.sin(heading), math.cos(heading))
-    for ticks, side in (([0, 0, 0, 500, 0, 0, 0, 0], -1), ([0, 0, 0, 0, 500, 0, 0, 0], 1)):
+    release_s = SchemaConfig.preset("default").avoid_obstacle.commit_release_s
+    cases = (([0, 0, 0, 500, 0, 0, 0, 0], -1), ([0, 0, 0, 0, 500, 0, 0, 0], 1))
+    for k, (ticks, side) in enumerate(cases):
+        rig.at(2.0 * k * release_s)  # the front clear in between: the side is free again
+        rig.pose(0.5, 0.5, heading)
         rig.ring(ticks)
         assert schema.tick() is Status.RUNNING
         rig.spin()
@@ -29,6 +33,12 @@ def test_publishes_world_frame_avoidance_right_of_front_left_left_of_front_right
         v = (action.x_mps, action.y_mps)
         assert side * (v[0] * left[0] + v[1] * left[1]) > 0.01  # to the correct side
         assert v[0] * forward[0] + v[1] * forward[1] > 0  # never backwards
+        rig.ring([0] * 8)
+        rig.tick(schema)
+        rig.at(2.0 * k * release_s + 1.5 * release_s)
+        rig.pose(0.5, 0.5, heading)
+        rig.ring([0] * 8)
+        rig.tick(schema)
     # nothing near: only the forward vector
     rig.ring([0] * 8)
     schema.tick()
@@ -236,3 +246,42 @@ def test_side_guard_stops_a_robot_pressed_into_what_it_passes(rig):
         assert schema.blocked is blocked, t
         kind = ActionKind.INTERRUPT if blocked else ActionKind.COMMON
         assert out[-1].kind is kind, t
+
+
+@pytest.mark.parametrize(("preset", "pushes_left"), [("default", True), ("thesis", False)])
+def test_at_the_balance_of_eq_6_1_the_committed_side_still_pushes(rig, preset, pushes_left):
+    # dead ahead (3 and 4 equal) commits the default preset to the left; then sensor 3 reads
+    # the obstacle nearer, so that alpha_3 a_3 = alpha_4 a_4: eq. 6.1 alone has no sideways push
+    from auranav.schemas.avoid_vector import ring_activation
+
+    guard_off = {"stop_distance_m": 0.0, "side_stop_distance_m": 0.0}  # the thesis's scale is
+    cfg = SchemaConfig.preset(preset).with_overrides({"avoid_obstacle": guard_off})  # all < 2 cm
+    av = cfg.avoid_obstacle
+    out = rig.capture(topics.interconnection(ROBOT), MotorAction)
+    schema = AvoidObstacle(ROBOT, cfg)
+    schema.attach(rig.bus)
+    schema.start()
+    span = av.full_scale_ticks - av.offset_ticks
+    ahead = av.offset_ticks + 0.5 * span
+    grid = [av.offset_ticks + k * span / 2000 for k in range(2001)]
+    balance = min(
+        grid,
+        key=lambda t: abs(
+            av.alphas_mps[3] * ring_activation(t, av)
+            - av.alphas_mps[4] * ring_activation(av.offset_ticks + 0.4 * span, av)
+        ),
+    )
+    script = [ahead] * 3 + [balance] * 10
+    for k, s3 in enumerate(script):
+        rig.at(0.04 * k)
+        rig.pose(0.5 + 0.005 * k, 0.5, 0.0)
+        s4 = ahead if s3 == ahead else av.offset_ticks + 0.4 * span
+        rig.ring([0, 0, 0, s3, s4, 0, 0, 0])
+        assert rig.tick(schema) is Status.RUNNING
+    assert out[-1].kind is ActionKind.COMMON
+    if pushes_left:
+        assert out[-1].y_mps > 0.5 * av.alphas_mps[3] * math.sin(av.phi_inner_rad) * 0.4
+        assert schema.feedback_message == "passing left"
+    else:
+        assert abs(out[-1].y_mps) < 0.02 * av.alphas_mps[3]
+        assert schema.feedback_message == "deflecting"

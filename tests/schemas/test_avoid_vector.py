@@ -2,7 +2,12 @@ import math
 
 import pytest
 
-from auranav.schemas.avoid_vector import avoid_vector_robot, avoid_vector_world, ring_activation
+from auranav.schemas.avoid_vector import (
+    PassingSide,
+    avoid_vector_robot,
+    avoid_vector_world,
+    ring_activation,
+)
 from auranav.schemas.config import AvoidObstacleConfig, SchemaConfig
 
 PRESETS = [
@@ -112,6 +117,10 @@ def test_default_activation_is_linear_in_distance_thesis_in_ticks():
             "side_release_distance_m must exceed side_stop_distance_m",
         ),
         ({"blocked_timeout_s": 0}, "blocked_timeout_s must be a positive number"),
+        ({"commit_side": 1}, "commit_side must be true or false"),
+        ({"commit_activation": 0.0}, "commit_activation must be a positive number"),
+        ({"commit_activation": 1.5}, r"commit_activation must be in \(0, 1\]"),
+        ({"commit_release_s": -1.0}, "commit_release_s must be a positive number"),
     ],
 )
 def test_bad_avoid_settings_fail_with_the_field_name(values, match):
@@ -139,3 +148,62 @@ def test_guard_thresholds_from_distances_and_off_switch():
     assert front.min_hold_s == side.min_hold_s == 0.0
     assert AvoidObstacleConfig(stop_distance_m=0.0).guards == (side,)
     assert AvoidObstacleConfig(stop_distance_m=0.0, side_stop_distance_m=0.0).guards == ()
+
+
+def ticks_for(cfg, activation):
+    from auranav.amiro.ring_sensor import ring_ticks_at
+
+    far, near = cfg.offset_distance_m, cfg.full_scale_distance_m
+    return ring_ticks_at(far - activation * (far - near))
+
+
+def test_a_committed_side_turns_both_front_vectors_to_it():
+    cfg = AvoidObstacleConfig()
+    a3, a4 = cfg.alphas_mps[3], cfg.alphas_mps[4]
+    # the balance: sensor 3 reads the obstacle nearer, alpha_3 a_3 = alpha_4 a_4, no sideways push
+    readings = ring(s3=ticks_for(cfg, 0.6), s4=ticks_for(cfg, 0.4))
+    act3, act4 = ring_activation(readings[3], cfg), ring_activation(readings[4], cfg)
+    assert act3 == pytest.approx(0.6, abs=0.01) and act4 == pytest.approx(0.4, abs=0.01)
+    free_x, free_y = avoid_vector_robot(readings, cfg)
+    assert abs(free_y) < 0.1 * (a3 * act3 + a4 * act4) * math.sin(cfg.phi_inner_rad)
+    for side in (1.0, -1.0):
+        x, y = avoid_vector_robot(readings, cfg, side)
+        assert x == pytest.approx(free_x)  # forward part unchanged
+        assert y == pytest.approx(side * (a3 * act3 + a4 * act4) * math.sin(cfg.phi_inner_rad))
+    # the outer vectors keep their directions
+    outer = ring(s2=strong(cfg), s5=strong(cfg, 0.3))
+    assert avoid_vector_robot(outer, cfg, 1.0) == avoid_vector_robot(outer, cfg)
+    x, y = avoid_vector_robot(readings, cfg, -1.0)
+    assert avoid_vector_world(readings, math.pi / 2, cfg, -1.0) == pytest.approx((-y, x))
+
+
+def test_passing_side_commits_once_clearly_seen_and_frees_after_a_clear_front():
+    cfg = AvoidObstacleConfig()
+    side = PassingSide(cfg)
+    weak = ticks_for(cfg, 0.5 * cfg.commit_activation)
+    clear_s = cfg.commit_release_s
+    script = [  # time, readings, side after it
+        (0.0, ring(s4=weak), 0.0),  # seen, not yet clearly: free (eq. 6.1 as it is)
+        (0.1, ring(s3=ticks_for(cfg, cfg.commit_activation + 0.05)), -1.0),  # front-left: right
+        (0.2, ring(s4=strong(cfg, 0.9)), -1.0),  # kept, whatever the readings say now
+        (0.3, ring(), -1.0),  # clear ...
+        (0.3 + 0.5 * clear_s, ring(), -1.0),  # ... not long enough
+        (0.3 + 0.6 * clear_s, ring(s5=weak), -1.0),  # seen again: the clear time starts anew
+        (0.4 + 0.6 * clear_s, ring(), -1.0),
+        (0.4 + 1.5 * clear_s, ring(), -1.0),
+        (0.4 + 1.7 * clear_s, ring(), 0.0),  # clear for commit_release_s: free
+        (5.0, ring(s3=strong(cfg), s4=strong(cfg)), 1.0),  # dead ahead: the thesis's left
+    ]
+    for t, readings, expected in script:
+        assert side.update(readings, t) == expected, t
+    side.reset()
+    assert side.side == 0.0
+    assert side.update(ring(s4=strong(cfg)), 6.0) == 1.0  # front-right: left
+
+
+def test_the_thesis_preset_never_commits():
+    cfg = SchemaConfig.preset("thesis").avoid_obstacle
+    assert not cfg.commit_side
+    side = PassingSide(cfg)
+    for t in range(5):
+        assert side.update(ring(s3=cfg.full_scale_ticks, s4=cfg.full_scale_ticks), float(t)) == 0.0

@@ -1,6 +1,12 @@
 """avoid-obstacle (thesis 6.4.3): front ring readings push the robot aside (eq. 6.1).
 
-Two additions to the thesis's vector, both from ``config.avoid_obstacle``:
+Three additions to the thesis's vector, all from ``config.avoid_obstacle``:
+
+committed side
+    Once the front pair sees an obstacle clearly, the robot keeps to the side eq. 6.1 first
+    points to, until the front has been clear for a moment (``commit_side``,
+    :class:`~auranav.schemas.avoid_vector.PassingSide`): about 1-2 cm left of the line the
+    two sides of eq. 6.1 cancel and the robot ran on head-on until the guard stopped it.
 
 path yield
     While the front sensors see something, stay-on-path's output is scaled by
@@ -37,7 +43,7 @@ from auranav.amiro.ring_sensor import ring_distance_at
 from auranav.bus import topics
 from auranav.bus.bus import Bus, Publisher
 from auranav.bus.messages import ActionKind, Feedback
-from auranav.schemas.avoid_vector import avoid_vector_world, ring_activation
+from auranav.schemas.avoid_vector import PassingSide, avoid_vector_world, ring_activation
 from auranav.schemas.config import FRONT_RING_SENSORS
 from auranav.schemas.ids import SchemaId
 from auranav.schemas.motor_schema import MotorSchema
@@ -77,6 +83,7 @@ class AvoidObstacle(MotorSchema):
         self._pose = self.pose_source(bus)
         self._feedback: Publisher[Feedback] = bus.publisher(topics.feedback(self.robot), Feedback)
         self._gates = [ObstacleGate(guard) for guard in self.config.avoid_obstacle.guards]
+        self._side = PassingSide(self.config.avoid_obstacle)
         self._yield_factor = 1.0
 
     @property
@@ -94,9 +101,10 @@ class AvoidObstacle(MotorSchema):
         self._feedback.publish(Feedback(self.name, recipient, factor, self.now_s()))
 
     def initialise(self) -> None:
-        """Open the guard; full stay-on-path; no blockage yet."""
+        """Open the guard; no side chosen; full stay-on-path; no blockage yet."""
         for gate in self._gates:
             gate.reset()
+        self._side.reset()
         self._send_yield(1.0)
         self._still_since_s: float | None = None
         self._still_at = (0.0, 0.0)
@@ -128,6 +136,7 @@ class AvoidObstacle(MotorSchema):
         held = False
         for gate in self._gates:  # every gate sees every reading (no short-circuit)
             held = gate.update(ticks, reading.stamp_s) or held
+        side = self._side.update(ticks, reading.stamp_s)
         near = max(ring_activation(ticks[i], cfg) for i in FRONT_RING_SENSORS)
         still_s = self._blocked_for_s(held or near > 0.0, (pose.x_m, pose.y_m), self.now_s())
         if still_s >= cfg.blocked_timeout_s:
@@ -149,8 +158,13 @@ class AvoidObstacle(MotorSchema):
             return Status.RUNNING
         if cfg.path_yield > 0.0:
             self._send_yield(1.0 - cfg.path_yield * near)
-        self.output = avoid_vector_world(ticks, pose.heading_rad, cfg)
-        self.feedback_message = "deflecting" if near > 0.0 else "clear"
+        self.output = avoid_vector_world(ticks, pose.heading_rad, cfg, side)
+        if near == 0.0:
+            self.feedback_message = "clear"
+        elif side == 0.0:
+            self.feedback_message = "deflecting"
+        else:
+            self.feedback_message = "passing " + ("left" if side > 0.0 else "right")
         return Status.RUNNING
 
     def terminate(self, new_status: Status) -> None:
@@ -166,4 +180,5 @@ class AvoidObstacle(MotorSchema):
             self._publish()
         for gate in self._gates:
             gate.reset()
+        self._side.reset()
         self._send_yield(1.0)

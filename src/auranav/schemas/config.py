@@ -264,6 +264,18 @@ class AvoidObstacleConfig:
         avoid-obstacle (a traffic hold is a wait, not a blockage); the schema then fails with
         "blocked". The timeout is shorter than the plan sequencer's stall window, so the
         reason is the blockage, not a stall.
+    commit_side : bool
+        Not the thesis's (False in the thesis preset): once the front pair's activation
+        reaches ``commit_activation`` the robot commits to the side eq. 6.1 then points to and
+        v_3 and v_4 both push to it until the front (2-5) has read nothing for
+        ``commit_release_s`` (:class:`~auranav.schemas.avoid_vector.PassingSide`). About 1-2
+        cm left of the line alpha_4 = 1.5 alpha_3 is cancelled by the obstacle's offset, and
+        without a committed side the robot ran on head-on until the guard stopped it.
+    commit_activation : float
+        In (0, 1]: front-pair activation at which the side is chosen (late enough that the
+        side eq. 6.1 points to says where the obstacle is, not the reading noise).
+    commit_release_s : float
+        Seconds of clear front readings after which the side is free again.
     period_s : float
         Tick period, in seconds.
     """
@@ -282,6 +294,9 @@ class AvoidObstacleConfig:
     side_release_distance_m: float = 0.02
     blocked_timeout_s: float = 4.0
     blocked_distance_m: float = 0.02
+    commit_side: bool = True
+    commit_activation: float = 0.3
+    commit_release_s: float = 0.5
     period_s: float = 0.01
 
     def __post_init__(self) -> None:
@@ -323,6 +338,16 @@ class AvoidObstacleConfig:
                     f"AvoidObstacleConfig.{prefix}release_distance_m must exceed "
                     f"{prefix}stop_distance_m, got {release} <= {stop}"
                 )
+        if not isinstance(self.commit_side, bool):
+            raise InputError(
+                f"AvoidObstacleConfig.commit_side must be true or false, got {self.commit_side!r}"
+            )
+        _positive(self, "commit_activation", "commit_release_s")
+        if self.commit_activation > 1:
+            raise InputError(
+                "AvoidObstacleConfig.commit_activation must be in (0, 1], got "
+                f"{self.commit_activation}"
+            )
         if not self.guard_sensors or any(s not in range(8) for s in self.guard_sensors):
             raise InputError(
                 "AvoidObstacleConfig.guard_sensors must be ring indices 0..7, got "
@@ -507,6 +532,7 @@ def _thesis() -> SchemaConfig:
             full_scale_ticks=float(RING_MAX_TICKS),
             linear_in_distance=False,
             path_yield=0.0,
+            commit_side=False,
             period_s=0.04,
         ),
         move_to_target=MoveToTargetConfig(
