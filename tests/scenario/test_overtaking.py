@@ -1,8 +1,9 @@
 """Overtaking on the transit loop (issue 6, "Traffic"): obstacles and a stopped robot, no collision.
 
 avoid-obstacle with the 0.15 m transit band passes an obstacle on, left or right of the line and
-returns to it; at the balance of eq. 6.1's two sides (1-2 cm left of the line) it sometimes
-stops instead (guard), never touching; an obstacle across the whole band stops the robot (the
+returns to it, also at the balance of eq. 6.1's two sides (1-2 cm left of the line), where the
+default preset's committed side keeps the vector from cancelling (it stopped there, 'blocked',
+before); an obstacle across the whole band stops the robot (the
 last-resort guard and the blocked test of avoid-obstacle) and the order fails with "blocked"
 well inside its time limit.
 Every run is the whole stack on a SimClock, about 1-2 s of wall time each on the shared machine.
@@ -71,13 +72,12 @@ def test_issue_6_an_obstacle_anywhere_across_the_loop_is_overtaken(offset_m, rad
 
 
 @pytest.mark.parametrize(("seed", "offset_m", "radius_m"), [(3, 0.01, 0.04), (1, 0.02, 0.03)])
-def test_issue_6_at_the_balance_of_the_two_sides_the_robot_never_touches(
+def test_issue_6_at_the_balance_of_the_two_sides_the_robot_passes_without_touching(
     seed, offset_m, radius_m
 ) -> None:
     # 1-2 cm left of the line alpha_4 = 1.5 alpha_3 is cancelled by the obstacle's offset: eq.
-    # 6.1 hesitates, and on some seeds the robot meets the obstacle head-on or presses against
-    # it while passing. The guard stops it first and the order fails as blocked (these two
-    # seeds touched the obstacle before the guard watched the sides and stopped at 20 mm ahead).
+    # 6.1 alone hesitates, and on these seeds the robot met the obstacle head-on (it touched it
+    # before the guard, then the guard stopped it 'blocked'). The committed side passes it.
     y_m = LOOP_Y_M + offset_m
     fleet, summary = run(
         {
@@ -98,7 +98,7 @@ def test_issue_6_at_the_balance_of_the_two_sides_the_robot_never_touches(
     )
     (order,) = summary.orders
     assert summary.collisions == 0, summary.events
-    assert order.status == "succeeded" or ": blocked: obstacle about 0.0" in order.reason
+    assert order.status == "succeeded", order.reason
     assert order.end_s - order.start_s < 60
     pose = fleet.rig.tracks()[0].pose
     gap = np.hypot(pose[:, 0] - OBSTACLE_X_M, pose[:, 1] - y_m) - radius_m - ROBOT_RADIUS_M
