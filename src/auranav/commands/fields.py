@@ -11,7 +11,8 @@ from auranav.errors import UsageError
 from auranav.fields.path_fields import along_path_field, toward_path_field
 from auranav.fields.path_image import line_mask, read_path_image
 from auranav.fields.path_shape import analyse_path
-from auranav.viz.field_pictures import atomic_write, write_field_panels
+from auranav.files import atomic_write
+from auranav.viz.field_pictures import write_field_panels
 
 
 def _point(text: str) -> tuple[float, float]:

@@ -7,8 +7,7 @@ temporary name in the target folder and renamed, so a failure never leaves a par
 from __future__ import annotations
 
 import os
-import tempfile
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -16,47 +15,7 @@ import numpy as np
 from auranav.errors import InputError
 from auranav.fields.hsv import colour_wheel, field_to_rgb
 from auranav.fields.vector_field import VectorField
-
-
-def atomic_write(target: str | os.PathLike[str], write: Callable[[Path], None]) -> Path:
-    """Write a file through a temporary file in the same folder, then rename it into place.
-
-    Parameters
-    ----------
-    target : str or path-like
-        Final file name; its folder must exist.
-    write : callable
-        Called with the temporary path (same suffix as ``target``); must create that file.
-
-    Returns
-    -------
-    Path
-        ``target``.
-
-    Raises
-    ------
-    InputError
-        The folder does not exist or cannot be written.
-    """
-    out = Path(target)
-    folder = out.parent if str(out.parent) else Path(".")
-    if not folder.is_dir():
-        raise InputError(f"output folder does not exist: {folder}")
-    try:
-        fd, tmp_name = tempfile.mkstemp(prefix=f".{out.name}.", suffix=out.suffix, dir=folder)
-    except OSError as error:
-        raise InputError(f"cannot write to {folder}: {error.strerror}") from error
-    os.close(fd)
-    tmp = Path(tmp_name)
-    try:
-        write(tmp)
-        os.replace(tmp, out)
-    except OSError as error:
-        raise InputError(f"cannot write {out}: {error.strerror or error}") from error
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-    return out
+from auranav.files import atomic_write
 
 
 def _extent(field: VectorField) -> tuple[float, float, float, float]:
