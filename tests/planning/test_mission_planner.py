@@ -17,7 +17,11 @@ from auranav.planning.messages import (
     OrderStatus,
     SubmitOrder,
 )
-from auranav.planning.mission_planner import MissionPlanner, serve_mission_planner
+from auranav.planning.mission_planner import (
+    MissionPlanner,
+    order_leg_keys,
+    serve_mission_planner,
+)
 from auranav.schemas.ids import SchemaId
 
 
@@ -138,3 +142,14 @@ def test_services_from_another_node():
     rig.executor.run_until_done(missing.done, timeout_s=1.0)
     with pytest.raises(ServiceError, match="unknown order 42"):
         missing.result()
+
+
+def test_order_leg_keys_chain_a_robots_orders_and_skip_the_unplannable():
+    rig = Rig()
+    paths = rig.paths
+    a, b = paths.resolve("Station A"), paths.resolve("Station B")
+    there = [leg.key for leg in paths.plan(a, b).legs]
+    back = [leg.key for leg in paths.plan(b, a).legs]
+    keys = order_leg_keys(paths, a, ["station_b", "no such station", "Station A"])
+    assert keys == there + back and there and back
+    assert order_leg_keys(paths, a, []) == []

@@ -16,6 +16,7 @@ from __future__ import annotations
 import logging
 import math
 from collections import deque
+from collections.abc import Iterable
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Any
 
@@ -39,6 +40,42 @@ if TYPE_CHECKING:
     from auranav.bus.services import ServiceServer
 
 _log = logging.getLogger(__name__)
+
+
+def order_leg_keys(
+    path_sequencer: PathSequencer, start_tag: int, targets: Iterable[str | int]
+) -> list[str]:
+    """Return the leg keys of a robot's orders, driven one after another from ``start_tag``.
+
+    What a run's field cache can load before its clock starts (re-plans and parking moves may
+    still need other legs). An order that cannot be planned is skipped, and the next one
+    starts where the robot then still stands.
+
+    Parameters
+    ----------
+    path_sequencer : PathSequencer
+        Turns orders into plans.
+    start_tag : int
+        Where the robot starts (a station or a start mark).
+    targets : iterable of str or int
+        The orders' target stations, in order (names or tag ids).
+
+    Returns
+    -------
+    list of str
+        Leg keys (``str(LegKey)``) in driving order; repeats are kept.
+    """
+    keys: list[str] = []
+    at = start_tag
+    for target in targets:
+        try:
+            tag = path_sequencer.resolve(target)
+            plan = path_sequencer.plan(at, tag)
+        except PlanningError:
+            continue
+        keys.extend(leg.key for leg in plan.legs)
+        at = tag
+    return keys
 
 
 @dataclass
