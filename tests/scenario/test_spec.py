@@ -71,6 +71,23 @@ def test_robot_count_places_stations_first_then_the_loop():
             {"world": "aal", "robots": [{"name": "a", "station": "Stock 1"}], "speed": 3},
             "unknown keys \\['speed'\\]",
         ),
+        (
+            {"world": "aal", "robots": [{"name": "a", "station": "Stock 1", "speed_mps": 0}]},
+            r"robots\[0\]: 'speed_mps' must be a speed in m/s > 0 and at most the preset's "
+            r"nominal 0.1 m/s, got 0",
+        ),
+        (
+            {"world": "aal", "robots": [{"name": "a", "station": "Stock 1", "speed_mps": 0.3}]},
+            r"robots\[0\]: 'speed_mps' .* at most the preset's nominal 0.1 m/s, got 0.3",
+        ),
+        (
+            {"world": "aal", "robots": [{"name": "a", "station": "Stock 1", "speed_mps": "slow"}]},
+            r"robots\[0\]: 'speed_mps' must be a speed in m/s > 0 .* got 'slow'",
+        ),
+        (
+            {"world": "aal", "robots": [{"name": "a", "station": "Stock 1", "speed_mps": True}]},
+            r"robots\[0\]: 'speed_mps' must be a speed in m/s > 0 .* got True",
+        ),
     ],
 )
 def test_bad_scenarios_fail_with_one_clear_line(data, match, tmp_path):
@@ -82,3 +99,23 @@ def test_bad_scenarios_fail_with_one_clear_line(data, match, tmp_path):
 def test_unknown_scenario_lists_the_builtins():
     with pytest.raises(UsageError, match="default, thesis_lap, thesis_stock"):
         load_scenario("nope")
+
+
+def test_a_robot_speed_lowers_only_that_robots_move_robot_speed():
+    from auranav.scenario.spec import nominal_speed_mps
+
+    robots = [
+        {"name": "a", "station": "Stock 1", "speed_mps": 0.04},
+        {"name": "b", "station": "Testing"},
+    ]
+    s = parse_scenario({"world": "aal", "robots": robots})
+    assert s.robot_speeds_mps == {"a": 0.04}
+    assert s.schema_config_of("a").move_robot.nominal_speed_mps == 0.04
+    assert s.schema_config_of("a").move_to_target == s.schema_config.move_to_target
+    assert s.schema_config_of("b") is s.schema_config
+    assert nominal_speed_mps(s.schema_config) == 0.1
+    thesis = parse_scenario({"world": "aal", "robots": robots, "preset": "thesis"})
+    slow = thesis.schema_config_of("a")
+    assert nominal_speed_mps(slow) == pytest.approx(0.04)
+    assert slow.move_robot.speed_scale == pytest.approx(0.04 / 0.1125)
+    assert with_robot_count(s, 2).robot_speeds_mps == {}  # --robots: every robot at the preset's

@@ -132,7 +132,8 @@ class FleetRun:
         self._legs: dict[str, _LegLog] = {}
         self.intervals: list[LegInterval] = []
         for robot in scenario.robots:
-            controller = SchemaController(robot.name, scenario.schema_config, self.field_server)
+            config_of = scenario.schema_config_of(robot.name)  # the preset, own speed if any
+            controller = SchemaController(robot.name, config_of, self.field_server)
             controller.attach(bus)
             controller.add_to(executor)
             sequencer = PlanSequencer(

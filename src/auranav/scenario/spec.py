@@ -10,6 +10,7 @@ obstacles, noise, rates, drive, collisions, command_timeout_s) with::
     preset: default                 # schema preset, or {name: default, overrides: {part: {k: v}}}
     robots:
       - {name: amiro1, station: Assembly 2, facing: away}  # facing: route (default) or away
+      - {name: amiro2, station: Testing, speed_mps: 0.04}  # a slower robot (optional)
     orders:                         # explicit orders, run per robot in file order
       - {robot: amiro1, to: Assembly 2}           # from where the robot is when it starts it
     generator: {orders_per_robot: 4}   # plus a seeded round for every robot (optional)
@@ -18,15 +19,17 @@ A robot that starts on a station without ``heading_deg`` faces along its route o
 station (``facing: away`` turns it round, as in the thesis's first run). The generator gives
 each robot a *round*: the stations other than its start in a random order (seeded by the
 scenario's seed), cut to ``orders_per_robot``; each order goes from the robot's previous
-station to the next. Every problem is one :class:`~auranav.errors.InputError` line naming the
-file, the key, the value and what was expected.
+station to the next. ``speed_mps`` caps one robot's move-robot speed at or below the
+preset's nominal speed (a slow robot, which the others overtake on the loop). Every problem is
+one :class:`~auranav.errors.InputError` line naming the file, the key, the value and what was
+expected.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -35,7 +38,7 @@ import numpy as np
 import yaml
 
 from auranav.errors import InputError, UsageError
-from auranav.schemas.config import SchemaConfig
+from auranav.schemas.config import DriveLaw, SchemaConfig
 from auranav.sim.robot_spec import RobotSpec
 from auranav.sim.scenario_input import SimScenario, parse_sim_scenario
 from auranav.world.route_graph import RouteGraph, build_route_graph, concatenate
@@ -100,6 +103,8 @@ class Scenario:
     dwell_s : float
         How long a robot stays on a station after an order before its next one starts
         (loading and unloading), simulated seconds.
+    robot_speeds_mps : dict of str to float
+        Robots driven slower than the preset (``speed_mps`` on a robot entry), by name, m/s.
     """
 
     name: str
@@ -111,6 +116,7 @@ class Scenario:
     time_limit_s: float
     source: Path | None
     dwell_s: float = 0.0
+    robot_speeds_mps: dict[str, float] = field(default_factory=dict)
 
     @property
     def world(self) -> World:
@@ -129,6 +135,23 @@ class Scenario:
         """Robots with their start poses."""
         return self.sim.robots
 
+    def schema_config_of(self, robot: str) -> SchemaConfig:
+        """Return one robot's schema settings: the preset, with its own speed if it has one.
+
+        Parameters
+        ----------
+        robot : str
+            Robot name.
+
+        Returns
+        -------
+        SchemaConfig
+        """
+        speed_mps = self.robot_speeds_mps.get(robot)
+        if speed_mps is None:
+            return self.schema_config
+        return with_speed(self.schema_config, speed_mps, f"scenario {self.name!r}: {robot}")
+
     def orders_of(self, robot: str) -> list[Order]:
         """Return the orders of one robot, in run order.
 
@@ -142,6 +165,67 @@ class Scenario:
         list of Order
         """
         return [o for o in self.orders if o.robot == robot]
+
+
+def nominal_speed_mps(config: SchemaConfig) -> float:
+    """Return move-robot's straight-line top speed under a preset, in m/s.
+
+    Parameters
+    ----------
+    config : SchemaConfig
+        The preset.
+
+    Returns
+    -------
+    float
+        HEADING law: ``nominal_speed_mps``; THESIS law: ``speed_scale * linear_gain_mps *
+        max_length * 1.5`` (full length, no heading error).
+    """
+    move = config.move_robot
+    if move.law is DriveLaw.THESIS:
+        return move.speed_scale * move.linear_gain_mps * move.max_length * 1.5
+    return move.nominal_speed_mps
+
+
+def with_speed(config: SchemaConfig, speed_mps: float, where: str) -> SchemaConfig:
+    """Return the preset with move-robot's top speed lowered to ``speed_mps``.
+
+    Parameters
+    ----------
+    config : SchemaConfig
+        The preset.
+    speed_mps : float
+        New straight-line top speed, in m/s, in (0, :func:`nominal_speed_mps`].
+    where : str
+        Prefix of the error message (file and robot).
+
+    Returns
+    -------
+    SchemaConfig
+        HEADING law: ``nominal_speed_mps`` replaced; THESIS law: ``speed_scale`` scaled.
+
+    Raises
+    ------
+    InputError
+        The speed is not a number in that range.
+    """
+    top_mps = nominal_speed_mps(config)
+    if (
+        isinstance(speed_mps, bool)
+        or not isinstance(speed_mps, int | float)
+        or not math.isfinite(speed_mps)
+        or not 0 < speed_mps <= top_mps + 1e-12
+    ):
+        raise InputError(
+            f"{where}: 'speed_mps' must be a speed in m/s > 0 and at most the preset's "
+            f"nominal {top_mps:g} m/s, got {speed_mps!r}"
+        )
+    move = config.move_robot
+    if move.law is DriveLaw.THESIS:
+        move = replace(move, speed_scale=move.speed_scale * speed_mps / top_mps)
+    else:
+        move = replace(move, nominal_speed_mps=float(speed_mps))
+    return replace(config, move_robot=move)
 
 
 def _where(source: Path | str | None, name: str) -> str:
@@ -226,12 +310,21 @@ def station_heading_rad(graph: RouteGraph, tag: Tag) -> float:
     raise InputError(f"world {graph.world.name!r}: no usable track leaves station {tag.label}")
 
 
-def _robot_entries(items: Any, where: str) -> tuple[list[Any], dict[str, str], set[str]]:
-    """Split the ``facing`` key off the robot entries; note robots without a heading."""
+def _robot_entries(
+    items: Any, where: str
+) -> tuple[list[Any], dict[str, str], set[str], dict[str, tuple[int, Any]]]:
+    """Split ``facing`` and ``speed_mps`` off the robot entries; note robots without a heading.
+
+    The speeds come back as ``{name: (index, value)}``, checked once the preset is known.
+    """
     if not isinstance(items, list):
-        return items, {}, set()
+        return items, {}, set(), {}
     entries, facing, no_heading = [], {}, set()
+    speeds: dict[str, tuple[int, Any]] = {}
     for k, raw in enumerate(items):
+        if isinstance(raw, Mapping) and "speed_mps" in raw:
+            speeds[str(raw.get("name"))] = (k, raw["speed_mps"])
+            raw = {key: v for key, v in raw.items() if key != "speed_mps"}
         if isinstance(raw, Mapping) and "facing" in raw:
             value = raw["facing"]
             if value not in ("route", "away"):
@@ -243,7 +336,7 @@ def _robot_entries(items: Any, where: str) -> tuple[list[Any], dict[str, str], s
         if isinstance(raw, Mapping) and "heading_deg" not in raw and "station" in raw:
             no_heading.add(str(raw.get("name")))
         entries.append(raw)
-    return entries, facing, no_heading
+    return entries, facing, no_heading, speeds
 
 
 def _orders(data: Mapping[str, Any], robots: Sequence[RobotSpec], where: str) -> list[Order]:
@@ -354,7 +447,7 @@ def parse_scenario(
     where = _where(source, name)
     if not isinstance(data, Mapping):
         raise InputError(f"{where}: a scenario must be a YAML mapping, got {type(data).__name__}")
-    robots_raw, facing, no_heading = _robot_entries(data.get("robots"), where)
+    robots_raw, facing, no_heading, speeds = _robot_entries(data.get("robots"), where)
     sim_data = dict(data)
     sim_data["robots"] = robots_raw
     sim = parse_sim_scenario(
@@ -377,6 +470,10 @@ def parse_scenario(
         robots.append(replace(robot, heading_rad=heading))
     sim = replace(sim, robots=tuple(robots))
     preset, config = _schema_preset(data.get("preset"), where)
+    robot_speeds = {}
+    for robot_name, (k, value) in speeds.items():
+        with_speed(config, value, f"{where}: robots[{k}]")  # checked here, applied per robot
+        robot_speeds[robot_name] = float(value)
     seed = sim.seed if sim.seed is not None else 0
     orders = _orders(data, robots, where) + _generated(data, world, robots, seed, where)
     title = data.get("name", name)
@@ -395,6 +492,7 @@ def parse_scenario(
         time_limit_s=_positive_number(data, "time_limit_s", DEFAULT_TIME_LIMIT_S, where),
         source=source,
         dwell_s=_dwell_s(data, where),
+        robot_speeds_mps=robot_speeds,
     )
 
 
@@ -446,9 +544,9 @@ def with_robot_count(scenario: Scenario, count: int) -> Scenario:
     """Return the scenario with robots amiro1..N, each with a generated round of orders.
 
     Robots go on the stations first (in the world's order), then on the transit loop at least
-    :data:`LOOP_SPACING_M` apart along it, facing the travel direction. Explicit orders are
-    dropped; every robot gets the generator's round (all stations when the file has no
-    generator).
+    :data:`LOOP_SPACING_M` apart along it, facing the travel direction. Explicit orders and
+    the file's robot speeds are dropped (every robot at the preset's speed); every robot gets
+    the generator's round (all stations when the file has no generator).
 
     Parameters
     ----------
@@ -484,6 +582,7 @@ def with_robot_count(scenario: Scenario, count: int) -> Scenario:
         name=f"{scenario.name} ({count} robots)",
         sim=replace(scenario.sim, robots=tuple(robots)),
         orders=tuple(orders),
+        robot_speeds_mps={},
     )
 
 
