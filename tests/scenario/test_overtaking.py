@@ -1,11 +1,11 @@
-"""Overtaking on the transit loop (issue 6, "Traffic"): obstacles and a stopped robot, no collision.
+"""Overtaking on the transit loop (issue 6, "Traffic"): obstacles, stopped and slow robots.
 
 avoid-obstacle with the 0.15 m transit band passes an obstacle on, left or right of the line and
 returns to it, also at the balance of eq. 6.1's two sides (1-2 cm left of the line), where the
 default preset's committed side keeps the vector from cancelling (it stopped there, 'blocked',
 before); an obstacle across the whole band stops the robot (the
 last-resort guard and the blocked test of avoid-obstacle) and the order fails with "blocked"
-well inside its time limit.
+well inside its time limit. A stopped robot, and a slow one (0.04 m/s), are overtaken.
 Every run is the whole stack on a SimClock, about 1-2 s of wall time each on the shared machine.
 """
 
@@ -119,6 +119,36 @@ def test_issue_6_a_stopped_robot_on_the_loop_is_overtaken() -> None:
     )
     (order,) = summary.orders
     assert order.status == "succeeded", order.reason
+    assert summary.collisions == 0, summary.events
+    assert summary.overtakes > 0
+    assert summary.min_separation_m is not None and summary.min_separation_m > 2 * ROBOT_RADIUS_M
+
+
+def test_issue_6_a_slow_robot_ahead_on_the_loop_is_overtaken() -> None:
+    # amiro2 drives at 0.04 m/s (speed_mps), 0.4 m ahead of amiro1 (0.1 m/s), same station
+    _, summary = run(
+        {
+            "time_limit_s": 150,
+            "robots": [
+                START,
+                {
+                    "name": "amiro2",
+                    "x_m": START["x_m"] + 0.4,
+                    "y_m": LOOP_Y_M,
+                    "heading_deg": 0,
+                    "speed_mps": 0.04,
+                },
+            ],
+            "orders": [
+                {"robot": "amiro1", "to": "Assembly 1"},
+                {"robot": "amiro2", "to": "Assembly 1"},
+            ],
+        }
+    )
+    first, second = summary.orders
+    assert first.status == "succeeded", first.reason
+    assert second.status == "succeeded", second.reason
+    assert first.end_s < second.end_s  # amiro1 got there first: it passed the slow one
     assert summary.collisions == 0, summary.events
     assert summary.overtakes > 0
     assert summary.min_separation_m is not None and summary.min_separation_m > 2 * ROBOT_RADIUS_M

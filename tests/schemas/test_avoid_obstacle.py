@@ -131,7 +131,7 @@ def test_path_yield_scales_stay_on_path_while_something_is_near(rig):
     from auranav.amiro.ring_sensor import ring_ticks_at
     from auranav.bus.messages import Feedback
 
-    cfg = SchemaConfig.preset("default")
+    cfg = SchemaConfig.preset("default").with_overrides({"avoid_obstacle": {"path_yield": 0.5}})
     av = cfg.avoid_obstacle
     assert av.path_yield > 0
     sent = rig.capture(topics.feedback(ROBOT), Feedback)
@@ -172,10 +172,11 @@ def test_path_yield_scales_stay_on_path_while_something_is_near(rig):
     assert sent[-1].factor == 1.0  # deinstantiated: stay-on-path gets its full pull back
 
 
-def test_thesis_preset_sends_no_yield(rig):
+@pytest.mark.parametrize("preset", ["thesis", "default"])
+def test_the_presets_send_no_yield(rig, preset):
     from auranav.bus.messages import Feedback
 
-    cfg = SchemaConfig.preset("thesis")
+    cfg = SchemaConfig.preset(preset)
     assert cfg.avoid_obstacle.path_yield == 0.0
     sent = rig.capture(topics.feedback(ROBOT), Feedback)
     schema = AvoidObstacle(ROBOT, cfg)

@@ -8,7 +8,7 @@ committed side
     :class:`~auranav.schemas.avoid_vector.PassingSide`): about 1-2 cm left of the line the
     two sides of eq. 6.1 cancel and the robot ran on head-on until the guard stopped it.
 
-path yield
+path yield (off in both presets: ``path_yield`` 0)
     While the front sensors see something, stay-on-path's output is scaled by
     ``1 - path_yield * max(a_2, ..., a_5)`` through ``/R/feedback`` (recipient stay-on-path):
     its pull back to the line grows towards the band edge, where the robot passes an obstacle,

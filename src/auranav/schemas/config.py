@@ -241,8 +241,10 @@ class AvoidObstacleConfig:
         In [0, 1): while the front sensors see something, stay-on-path's output is scaled by
         ``1 - path_yield * max(a_2, ..., a_5)`` (a factor on the thesis's *Feedback* topic), so
         its pull back to the line, strongest near the band edge, does not push the robot into
-        the obstacle it is passing; 0 sends no factor (the thesis). The band check of
-        stay-on-path is not scaled: leaving the band still stops the robot.
+        the obstacle it is passing; 0 sends no factor (the thesis, and the default since the
+        committed side: with 0.5 a robot following a slow one at 0.04 m/s drifted out of the
+        band before it was alongside, and with 0 the obstacle sweep below passes 90/90). The
+        band check of stay-on-path is not scaled: leaving the band still stops the robot.
     stop_distance_m : float
         Last-resort guard: a reading of any ``guard_sensors`` at or above the fitted response
         at this distance stops the robot (an INTERRUPT to move-robot), whatever the vectors
@@ -270,7 +272,10 @@ class AvoidObstacleConfig:
         v_3 and v_4 both push to it until the front (2-5) has read nothing for
         ``commit_release_s`` (:class:`~auranav.schemas.avoid_vector.PassingSide`). About 1-2
         cm left of the line alpha_4 = 1.5 alpha_3 is cancelled by the obstacle's offset, and
-        without a committed side the robot ran on head-on until the guard stopped it.
+        without a committed side the robot ran on head-on until the guard stopped it. Sweep
+        (obstacle -4..+5 cm off the loop line, radius 3/4/5 cm, seeds 1-3, 90 runs): 86
+        overtaken + 4 blocked before; with the committed side and no path yield 90 overtaken,
+        no collision, clearance >= 12.5 mm, at most 141 mm off the line.
     commit_activation : float
         In (0, 1]: front-pair activation at which the side is chosen (late enough that the
         side eq. 6.1 points to says where the obstacle is, not the reading noise).
@@ -286,7 +291,7 @@ class AvoidObstacleConfig:
     offset_ticks: float = field(default_factory=lambda: float(round(ring_ticks_at(0.18))))
     full_scale_ticks: float = field(default_factory=lambda: float(round(ring_ticks_at(0.05))))
     linear_in_distance: bool = True
-    path_yield: float = 0.5
+    path_yield: float = 0.0
     stop_distance_m: float = 0.02
     release_distance_m: float = 0.03
     guard_sensors: tuple[int, ...] = (3, 4)
