@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from auranav.commands.node import add_zenoh_arguments, zenoh_settings
+from auranav.commands.zenoh_options import add_zenoh_arguments, zenoh_settings
 from auranav.errors import AuranavError
 
 

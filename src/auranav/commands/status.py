@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from auranav.commands.node import add_zenoh_arguments, zenoh_settings
+from auranav.commands.zenoh_options import add_zenoh_arguments, zenoh_settings
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
