@@ -1,15 +1,19 @@
 """Files written whole or not at all: through a temporary file in the same folder, then renamed.
 
 A failure (or a kill) never leaves a partial file under the target name: readers see the old
-file or the complete new one.
+file or the complete new one. :func:`atomic_write` writes a file in one call;
+:class:`KeptOnSuccess` is the ``with`` protocol of writers that stream a file over a run.
 """
 
 from __future__ import annotations
 
 import os
 import tempfile
+from abc import ABC, abstractmethod
 from collections.abc import Callable
 from pathlib import Path
+from types import TracebackType
+from typing import Self
 
 from auranav.errors import InputError
 
@@ -53,3 +57,33 @@ def atomic_write(target: str | os.PathLike[str], write: Callable[[Path], None]) 
         if tmp.exists():
             tmp.unlink()
     return out
+
+
+class KeptOnSuccess(ABC):
+    """A writer of one file for a ``with`` block: kept if the block ends, discarded if it raises.
+
+    Subclasses write :meth:`close` (finish the file, move it into place) and :meth:`discard`
+    (delete the partial file, leave the target untouched).
+    """
+
+    @abstractmethod
+    def close(self) -> None:
+        """Finish the file and move it into place."""
+
+    @abstractmethod
+    def discard(self) -> None:
+        """Delete the partial file; the target is left untouched."""
+
+    def __enter__(self) -> Self:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        if exc_type is None:
+            self.close()
+        else:
+            self.discard()

@@ -12,19 +12,19 @@ import json
 import os
 from collections.abc import Sequence
 from pathlib import Path
-from types import TracebackType
 from typing import Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
 from auranav.errors import InputError
+from auranav.files import KeptOnSuccess
 
 LogFormat = Literal["csv", "jsonl"]
 CSV_HEADER = "time_s,robot,x_m,y_m,heading_rad\n"
 
 
-class TrackingLog:
+class TrackingLog(KeptOnSuccess):
     """Write tracking samples to a CSV or JSONL file.
 
     Parameters
@@ -91,17 +91,3 @@ class TrackingLog:
         if not self._file.closed:
             self._file.close()
         self._tmp.unlink(missing_ok=True)
-
-    def __enter__(self) -> TrackingLog:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        if exc_type is None:
-            self.close()
-        else:
-            self.discard()

@@ -22,7 +22,6 @@ import os
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from types import TracebackType
 from typing import Any
 
 import cv2
@@ -31,6 +30,7 @@ from numpy.typing import NDArray
 
 from auranav.errors import InputError
 from auranav.fields.grid_frame import GridFrame
+from auranav.files import KeptOnSuccess
 from auranav.types import Image
 
 VIDEO_SUFFIXES = (".gif", ".mp4")
@@ -135,7 +135,7 @@ def _gif_palette() -> Any:
     return palette
 
 
-class RunVideo:
+class RunVideo(KeptOnSuccess):
     """Write frames of a run to a GIF or MP4 file.
 
     Parameters
@@ -346,17 +346,3 @@ class RunVideo:
             self._writer.release()
         self._gif_frames.clear()
         self._tmp.unlink(missing_ok=True)
-
-    def __enter__(self) -> RunVideo:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        if exc_type is None:
-            self.close()
-        else:
-            self.discard()
