@@ -166,6 +166,10 @@ def test_service_call_across_processes_with_timeout(local, peer) -> None:
         lost.result()
 
 
+ACCEPT_S = 5.0
+"""How long a goal may wait for the peer process to accept it (bus clock = wall clock here)."""
+
+
 @pytest.mark.timeout(60)
 def test_action_across_processes(local, peer) -> None:
     transport, bus, executor = local
@@ -173,8 +177,11 @@ def test_action_across_processes(local, peer) -> None:
     client = bus.action_client("/t/count", DriveCommand, DriveCommand, DriveCommand)
     _ready(transport, "/t/count/goal")
     feedback: list[float] = []
+    # A peer process starved on a loaded 2-core machine may take over a second to accept.
     handle = client.send_goal(
-        DriveCommand(3.0, 0.0, 0.0), on_feedback=lambda f: feedback.append(f.v_mps)
+        DriveCommand(3.0, 0.0, 0.0),
+        on_feedback=lambda f: feedback.append(f.v_mps),
+        accept_timeout_s=ACCEPT_S,
     )
     assert executor.run_until_done(handle.done, timeout_s=5)
     assert handle.status is GoalStatus.SUCCEEDED
@@ -182,9 +189,11 @@ def test_action_across_processes(local, peer) -> None:
     assert handle.text == "counted"
     assert feedback == [1.0, 2.0, 3.0]
 
-    first = client.send_goal(DriveCommand(40.0, 0.0, 0.0))  # long: preempted by the next
+    first = client.send_goal(
+        DriveCommand(40.0, 0.0, 0.0), accept_timeout_s=ACCEPT_S
+    )  # long: preempted by the next
     assert executor.run_until_done(lambda: first.status is GoalStatus.ACTIVE, timeout_s=5)
-    second = client.send_goal(DriveCommand(1.0, 0.0, 0.0))
+    second = client.send_goal(DriveCommand(1.0, 0.0, 0.0), accept_timeout_s=ACCEPT_S)
     assert executor.run_until_done(second.done, timeout_s=5)
     assert first.status is GoalStatus.PREEMPTED
     assert second.status is GoalStatus.SUCCEEDED
