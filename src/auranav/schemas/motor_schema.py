@@ -11,9 +11,9 @@ counts until it is a whole window old, and move-robot sums the latest action of 
 the sum is the same; a schema that ticks every 10 ms while its input changes every 20 ms, or
 one held at gain 0, sends half the messages). The last action held back this way is sent, with
 its own stamp, as soon as the schema stops acting (a tick without output, its end, a cancel),
-so move-robot's window lets it expire exactly when it would have. A message that has not arrived yet is tolerated
-for its topic's maximum age after the start (the schema runs without output meanwhile); after
-that, and for any message that went stale, it is a fault.
+so move-robot's window lets it expire exactly when it would have. A message that has not
+arrived yet is tolerated for its topic's maximum age after the start (the schema runs without
+output meanwhile); after that, and for any message that went stale, it is a fault.
 """
 
 from __future__ import annotations
