@@ -314,7 +314,9 @@ def _controller(host: NodeHost, scenario: Scenario, robot: str, schemas: tuple[s
     if robot not in names:
         raise InputError(f"unknown robot {robot!r}; robots of the scenario: {', '.join(names)}")
     hosted = [SchemaId(s) for s in schemas] if schemas else list(SchemaId)
-    controller = SchemaSubset(robot, scenario.schema_config, _field_server(scenario), hosted)
+    controller = SchemaSubset(
+        robot, scenario.schema_config_of(robot), _field_server(scenario), hosted
+    )
     controller.attach(host.bus)
     controller.add_to(host.executor)
     for schema_id in hosted:

@@ -26,7 +26,7 @@ import numpy as np
 
 from auranav.planning.config import PlanningConfig, TrafficConfig
 from auranav.planning.messages import OrderReport, OrderStatus
-from auranav.planning.mission_planner import MissionPlanner
+from auranav.planning.mission_planner import MissionPlanner, order_leg_keys
 from auranav.planning.path_sequencer import PathSequencer, PlanningError
 from auranav.planning.plan_sequencer import PlanSequencer
 from auranav.planning.traffic import TrafficManager, serve_traffic, traffic_map_from_graph
@@ -126,6 +126,17 @@ class FleetRun:
         serve_traffic(bus, self.traffic)
         self.mission = MissionPlanner(self.path_sequencer, bus.clock, config)
         self._starts = {robot.name: self._start_location(robot) for robot in scenario.robots}
+        # Load the legs the orders will drive before the clock starts (re-plans and parking
+        # moves may still load others while running).
+        self.fields.preload(
+            key
+            for robot in scenario.robots
+            for key in order_leg_keys(
+                self.path_sequencer,
+                self._starts[robot.name],
+                [order.to for order in scenario.orders if order.robot == robot.name],
+            )
+        )
         rng = np.random.default_rng(scenario.seed + 1)
         self.controllers: dict[str, SchemaController] = {}
         self.sequencers: dict[str, PlanSequencer] = {}
