@@ -76,7 +76,7 @@ class Job:
     )
 
     def __init__(
-        self, name: str, step: Callable[[], None], rate_hz: Fraction, phase_ns: int, order: int
+        self, name: str, step: Callable[[], object], rate_hz: Fraction, phase_ns: int, order: int
     ) -> None:
         self.name = name
         self.step = step
@@ -172,7 +172,7 @@ class Executor:
 
     def add(
         self,
-        target: Tickable | Callable[[], None],
+        target: Tickable | Callable[[], object],
         rate_hz: float,
         phase_s: float = 0.0,
         *,
@@ -197,7 +197,7 @@ class Executor:
         Job
             Its ``ticks`` counts the runs; :meth:`remove` takes it off the schedule.
         """
-        step: Callable[[], None]
+        step: Callable[[], object]
         if isinstance(target, Tickable):
             step = target.tick
         elif callable(target):

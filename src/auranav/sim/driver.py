@@ -143,18 +143,18 @@ class SimDriver:
             )
         updated = info["updated"]
         if self._floor_schedule.due(step_index):
-            for publish, ticks in zip(self._floor_out, obs["floor"].tolist(), strict=True):
-                publish(FloorValues(tuple(ticks), stamp))
+            for publish_floor, ticks in zip(self._floor_out, obs["floor"].tolist(), strict=True):
+                publish_floor(FloorValues(tuple(ticks), stamp))
         if "ring" in updated:
-            for publish, ticks in zip(self._ring_out, obs["ring"].tolist(), strict=True):
-                publish(RingValues(tuple(ticks), stamp))
+            for publish_ring, ticks in zip(self._ring_out, obs["ring"].tolist(), strict=True):
+                publish_ring(RingValues(tuple(ticks), stamp))
         if "rfid" in updated:
-            for publish, tag_ids in zip(self._rfid_out, obs["rfid"], strict=True):
-                publish(RfidReading(tag_ids, stamp))
+            for publish_rfid, tag_ids in zip(self._rfid_out, obs["rfid"], strict=True):
+                publish_rfid(RfidReading(tag_ids, stamp))
         if self._odom_schedule.due(step_index):
             odom, twist = obs["odom"].tolist(), obs["odom_twist"].tolist()
-            for publish, (x, y, th), (v, w) in zip(self._odom_out, odom, twist, strict=True):
-                publish(Odometry(Pose2D(x, y, th), v, w, stamp))
+            for publish_odom, (x, y, th), (v, w) in zip(self._odom_out, odom, twist, strict=True):
+                publish_odom(Odometry(Pose2D(x, y, th), v, w, stamp))
         if "pose" in updated:
-            for publish, (x, y, th) in zip(self._pose_out, obs["pose"].tolist(), strict=True):
-                publish(PoseFix(Pose2D(x, y, th), stamp))
+            for publish_pose, (x, y, th) in zip(self._pose_out, obs["pose"].tolist(), strict=True):
+                publish_pose(PoseFix(Pose2D(x, y, th), stamp))
