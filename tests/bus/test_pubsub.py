@@ -199,3 +199,19 @@ def test_timers_fire_in_order_on_the_clock() -> None:
     bus.spin_once()
     assert fired == ["a", "b", "c"]
     assert bus.next_timer_ns() is None
+
+
+def test_issue_4_subscriber_table_reports_first_and_last_of_a_topic() -> None:
+    from auranav.bus.transport import SubscriberTable, Subscription
+
+    table = SubscriberTable()
+    a, b = Subscription("/t", print), Subscription("/t", print)
+    assert table.add(a) is True and table.add(b) is False
+    assert table.remove(a) is False and a.active is False
+    assert table.by_topic["/t"] == (b,)
+    assert table.remove(a) is False  # twice is harmless
+    assert table.remove(b) is True and "/t" not in table.by_topic
+    c = Subscription("/u", print)
+    table.add(c)
+    table.clear()
+    assert c.active is False and table.by_topic == {}

@@ -19,7 +19,7 @@ from auranav.bus.codec import Codec
 from auranav.bus.errors import BusError
 from auranav.bus.messages import Message
 from auranav.bus.topics import validate_topic
-from auranav.bus.transport import MessageCallback, Subscription
+from auranav.bus.transport import MessageCallback, SubscriberTable, Subscription
 
 MAX_DELIVERIES_PER_CALL = 1_000_000
 """A ``deliver`` call that keeps finding new messages beyond this many is a callback loop."""
@@ -43,7 +43,7 @@ class InProcessTransport:
         self.codec = codec
         self._queue: deque[tuple[str, Message | str, Message]] = deque()
         # Copy-on-write tuples: delivery iterates them without copying under the lock.
-        self._subscribers: dict[str, tuple[Subscription, ...]] = {}
+        self._subscribers = SubscriberTable()
         self._condition = threading.Condition()
         self._waiting = 0
         """Threads blocked in :meth:`wait` (publish notifies only when there are any)."""
@@ -92,7 +92,7 @@ class InProcessTransport:
         validate_topic(topic)
         subscription = Subscription(topic, callback)
         with self._condition:
-            self._subscribers[topic] = (*self._subscribers.get(topic, ()), subscription)
+            self._subscribers.add(subscription)
         return subscription
 
     def unsubscribe(self, subscription: Subscription) -> None:
@@ -103,15 +103,8 @@ class InProcessTransport:
         subscription : Subscription
             A handle from :meth:`subscribe` (unsubscribing twice is harmless).
         """
-        subscription.active = False
         with self._condition:
-            subscribers = self._subscribers.get(subscription.topic)
-            if subscribers is not None and subscription in subscribers:
-                rest = tuple(s for s in subscribers if s is not subscription)
-                if rest:
-                    self._subscribers[subscription.topic] = rest
-                else:
-                    del self._subscribers[subscription.topic]
+            self._subscribers.remove(subscription)
 
     def pending(self) -> int:
         """Return the number of queued messages.
@@ -141,7 +134,7 @@ class InProcessTransport:
         count = 0
         queue = self._queue
         popleft = queue.popleft
-        all_subscribers = self._subscribers
+        all_subscribers = self._subscribers.by_topic
         decoding = self.codec is not None
         try:
             while queue:
@@ -191,9 +184,6 @@ class InProcessTransport:
     def close(self) -> None:
         """Drop every subscription and the queue."""
         with self._condition:
-            for subscribers in self._subscribers.values():
-                for subscription in subscribers:
-                    subscription.active = False
             self._subscribers.clear()
             self._queue.clear()
             self._closed = True

@@ -87,3 +87,65 @@ class Transport(Protocol):
     def close(self) -> None:
         """Drop every subscription; further use is an error."""
         ...
+
+
+class SubscriberTable:
+    """The subscriptions of a transport, by topic name.
+
+    Each topic's subscriptions are an immutable tuple, replaced whole on every change, so a
+    delivering thread may iterate ``by_topic.get(topic, ())`` without a lock. Changes are made
+    under the owning transport's lock.
+    """
+
+    __slots__ = ("by_topic",)
+
+    def __init__(self) -> None:
+        self.by_topic: dict[str, tuple[Subscription, ...]] = {}
+
+    def add(self, subscription: Subscription) -> bool:
+        """Add a subscription; return True if it is the first of its topic.
+
+        Parameters
+        ----------
+        subscription : Subscription
+            The new handle.
+
+        Returns
+        -------
+        bool
+            Whether the topic had no subscription before.
+        """
+        before = self.by_topic.get(subscription.topic, ())
+        self.by_topic[subscription.topic] = (*before, subscription)
+        return not before
+
+    def remove(self, subscription: Subscription) -> bool:
+        """Deactivate and remove a subscription; return True if its topic has none left.
+
+        Parameters
+        ----------
+        subscription : Subscription
+            A handle from this table (removing it twice is harmless and returns False).
+
+        Returns
+        -------
+        bool
+            Whether this removed the topic's last subscription.
+        """
+        subscription.active = False
+        subscribers = self.by_topic.get(subscription.topic)
+        if subscribers is None or subscription not in subscribers:
+            return False
+        rest = tuple(s for s in subscribers if s is not subscription)
+        if rest:
+            self.by_topic[subscription.topic] = rest
+            return False
+        del self.by_topic[subscription.topic]
+        return True
+
+    def clear(self) -> None:
+        """Deactivate and drop every subscription."""
+        for subscribers in self.by_topic.values():
+            for subscription in subscribers:
+                subscription.active = False
+        self.by_topic.clear()

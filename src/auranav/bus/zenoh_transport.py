@@ -47,7 +47,7 @@ from auranav.bus.errors import BusError, DecodeError
 from auranav.bus.inprocess import MAX_DELIVERIES_PER_CALL
 from auranav.bus.messages import Message
 from auranav.bus.topics import key_expr, validate_topic
-from auranav.bus.transport import MessageCallback, Subscription
+from auranav.bus.transport import MessageCallback, SubscriberTable, Subscription
 from auranav.bus.zenoh_config import ZenohSettings, open_session
 from auranav.bus.zenoh_liveliness import AliveEvent, ComponentId, watch_key
 from auranav.bus.zenoh_wire import decode_frame, encode_frame
@@ -118,7 +118,7 @@ class ZenohTransport:
         self._owns_session = owns_session
         self._condition = threading.Condition()
         self._queue: deque[tuple[str, Any]] = deque()
-        self._subscribers: dict[str, list[Subscription]] = {}
+        self._subscribers = SubscriberTable()
         self._zenoh_subscribers: dict[str, Any] = {}
         self._publishers: dict[str, zenoh.Publisher] = {}
         self._publisher_lock = threading.Lock()
@@ -202,8 +202,7 @@ class ZenohTransport:
         validate_topic(topic)
         subscription = Subscription(topic, callback)
         with self._condition:
-            subscribers = self._subscribers.setdefault(topic, [])
-            subscribers.append(subscription)
+            self._subscribers.add(subscription)
             needs_zenoh = topic not in self._zenoh_subscribers
         if needs_zenoh:
             zenoh_subscriber = self.session.declare_subscriber(
@@ -221,15 +220,10 @@ class ZenohTransport:
         subscription : Subscription
             A handle from :meth:`subscribe` (unsubscribing twice is harmless).
         """
-        subscription.active = False
         zenoh_subscriber = None
         with self._condition:
-            subscribers = self._subscribers.get(subscription.topic)
-            if subscribers is not None and subscription in subscribers:
-                subscribers.remove(subscription)
-                if not subscribers:
-                    del self._subscribers[subscription.topic]
-                    zenoh_subscriber = self._zenoh_subscribers.pop(subscription.topic, None)
+            if self._subscribers.remove(subscription):
+                zenoh_subscriber = self._zenoh_subscribers.pop(subscription.topic, None)
         if zenoh_subscriber is not None and not self._closed:
             zenoh_subscriber.undeclare()
 
@@ -264,7 +258,7 @@ class ZenohTransport:
                 if not self._queue:
                     return count
                 topic, item = self._queue.popleft()
-                subscribers = tuple(self._subscribers.get(topic, ())) if topic else ()
+                subscribers = self._subscribers.by_topic.get(topic, ()) if topic else ()
             count += 1
             self.delivered_count += 1
             if count > MAX_DELIVERIES_PER_CALL:
@@ -310,9 +304,6 @@ class ZenohTransport:
             if self._closed:
                 return
             self._closed = True
-            for subscribers in self._subscribers.values():
-                for subscription in subscribers:
-                    subscription.active = False
             self._subscribers.clear()
             zenoh_subscribers = list(self._zenoh_subscribers.values())
             self._zenoh_subscribers.clear()
