@@ -26,10 +26,14 @@ def test_unknown_preset_lists_the_valid_ones():
 
 
 def test_validation_names_the_field():
-    with pytest.raises(InputError, match=r"MoveRobotConfig.window_s must be a positive number"):
+    with pytest.raises(InputError, match=r"MoveRobotConfig: 'window_s' must be a number > 0"):
         MoveRobotConfig(window_s=0.0)
-    with pytest.raises(InputError, match="law must be a DriveLaw"):
-        MoveRobotConfig(law="thesis")  # type: ignore[arg-type]
+    with pytest.raises(InputError, match=r"'law' must be one of 'thesis' or 'heading', got 'x'"):
+        MoveRobotConfig(law="x")  # type: ignore[arg-type]
+    # issue 12: an enum takes its YAML string; a boolean is never a number
+    assert MoveRobotConfig(law="thesis").law is DriveLaw.THESIS  # type: ignore[arg-type]
+    with pytest.raises(InputError, match=r"'speed_scale' must be a number, got True"):
+        MoveRobotConfig(speed_scale=True)
 
 
 def test_overrides():
@@ -39,3 +43,21 @@ def test_overrides():
         cfg.with_overrides({"move_robot": {"speed": 1}})
     with pytest.raises(InputError, match="unknown schema config part"):
         cfg.with_overrides({"nope": {}})
+
+
+def test_issue_12_overrides_take_yaml_values_and_refuse_wrong_types():
+    cfg = SchemaConfig.preset("default").with_overrides(
+        {"move_robot": {"law": "thesis"}, "wait_for_obstacle": {"sensors": [3, 4]}}
+    )
+    assert cfg.move_robot.law is DriveLaw.THESIS and cfg.wait_for_obstacle.sensors == (3, 4)
+    for overrides, match in [
+        ({"move_robot": {"window_s": True}}, r"'o.move_robot.window_s' must be a number, got True"),
+        ({"move_robot": {"window_s": "fast"}}, r"'o.move_robot.window_s' must be a number, got 'f"),
+        ({"move_robot": {"law": "nope"}}, r"'o.move_robot.law' must be one of"),
+        ({"wait_for_obstacle": {"sensors": [3, True]}}, r"sensors\[1\]' must be an integer"),
+        ({"perception": {"odometry_between_fixes": 1}}, r"must be true or false, got 1"),
+        ({"move_robot": {"window_s": float("nan")}}, r"must be a finite number, got nan"),
+    ]:
+        with pytest.raises(InputError, match=match) as info:
+            cfg.with_overrides(overrides, where="f.yaml", at="o")
+        assert str(info.value).startswith("f.yaml: ") and "\n" not in str(info.value)

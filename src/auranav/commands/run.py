@@ -11,7 +11,7 @@ import tempfile
 from pathlib import Path
 
 from auranav.errors import InputError, UsageError
-from auranav.schemas.config import SchemaConfig
+from auranav.schemas.preset import is_preset_file, load_preset_file, parse_preset
 
 VIDEO_PERIOD_S = 0.5
 """Simulated seconds between video frames."""
@@ -40,7 +40,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     )
     p.add_argument("--robots", type=int, metavar="N", help="robots amiro1..N with generated orders")
     p.add_argument("--seed", type=int, metavar="S", help="override the scenario's seed")
-    p.add_argument("--preset", metavar="NAME", help="schema preset (default, thesis)")
+    p.add_argument(
+        "--preset",
+        metavar="NAME|FILE",
+        help="schema preset: default, thesis, or a preset file {name, overrides} (.yaml)",
+    )
     p.add_argument("--video", metavar="FILE", help="write a video (.gif or .mp4)")
     p.add_argument("--video-fps", type=float, default=20.0, metavar="FPS", help="video frame rate")
     p.add_argument("--video-width", type=int, default=640, metavar="PX", help="video width")
@@ -60,11 +64,14 @@ def _scenario(args: argparse.Namespace):  # type: ignore[no-untyped-def]
             raise UsageError(f"--seed must be >= 0, got {args.seed}")
         scenario = replace(scenario, sim=replace(scenario.sim, seed=args.seed))
     if args.preset is not None:
-        try:
-            config = SchemaConfig.preset(args.preset)
-        except InputError as error:
-            raise UsageError(str(error)) from None
-        scenario = replace(scenario, preset=args.preset.lower(), schema_config=config)
+        if is_preset_file(args.preset):
+            preset = load_preset_file(Path(args.preset))
+        else:
+            try:
+                preset = parse_preset(args.preset, where="--preset", at="")
+            except InputError as error:
+                raise UsageError(str(error)) from None
+        scenario = replace(scenario, preset=preset.name, schema_config=preset.config)
     if args.robots is not None:
         scenario = with_robot_count(scenario, args.robots)
     return scenario

@@ -7,7 +7,8 @@ obstacles, noise, rates, drive, collisions, command_timeout_s) with::
     description: three robots, one round of orders each
     time_limit_s: 900               # simulated seconds; orders still running then fail
     dwell_s: 5                      # a robot stays this long on a station between orders
-    preset: default                 # schema preset, or {name: default, overrides: {part: {k: v}}}
+    preset: default                 # schema preset, a preset file (.yaml), or
+                                    # {name: default, overrides: {part: {k: v}}}
     robots:
       - {name: amiro1, station: Assembly 2, facing: away}  # facing: route (default) or away
       - {name: amiro2, station: Testing, speed_mps: 0.04}  # a slower robot (optional)
@@ -39,6 +40,7 @@ import yaml
 
 from auranav.errors import InputError, UsageError
 from auranav.schemas.config import DriveLaw, SchemaConfig
+from auranav.schemas.preset import parse_preset
 from auranav.sim.robot_spec import RobotSpec
 from auranav.sim.scenario_input import SimScenario, parse_sim_scenario
 from auranav.world.route_graph import RouteGraph, build_route_graph, concatenate
@@ -230,33 +232,6 @@ def with_speed(config: SchemaConfig, speed_mps: float, where: str) -> SchemaConf
 
 def _where(source: Path | str | None, name: str) -> str:
     return str(source) if source is not None else f"built-in scenario {name!r}"
-
-
-def _schema_preset(value: Any, where: str) -> tuple[str, SchemaConfig]:
-    if value is None:
-        return "default", SchemaConfig.preset("default")
-    if isinstance(value, str):
-        try:
-            return value.strip().lower(), SchemaConfig.preset(value)
-        except InputError as error:
-            raise InputError(f"{where}: preset: {error}") from None
-    if not isinstance(value, Mapping) or set(value) - {"name", "overrides"} or "name" not in value:
-        raise InputError(
-            f"{where}: preset must be a name (default, thesis) or {{name, overrides}}, "
-            f"got {value!r}"
-        )
-    name, config = _schema_preset(value["name"], where)
-    overrides = value.get("overrides") or {}
-    if not isinstance(overrides, Mapping) or not all(
-        isinstance(v, Mapping) for v in overrides.values()
-    ):
-        raise InputError(
-            f"{where}: preset overrides must be {{part: {{field: value}}}}, got {overrides!r}"
-        )
-    try:
-        return name, config.with_overrides({str(k): dict(v) for k, v in overrides.items()})
-    except (InputError, TypeError, ValueError) as error:
-        raise InputError(f"{where}: preset overrides: {error}") from None
 
 
 def _positive_number(data: Mapping[str, Any], key: str, default: float, where: str) -> float:
@@ -469,7 +444,8 @@ def parse_scenario(
             heading = math.atan2(math.sin(heading + math.pi), math.cos(heading + math.pi))
         robots.append(replace(robot, heading_rad=heading))
     sim = replace(sim, robots=tuple(robots))
-    preset, config = _schema_preset(data.get("preset"), where)
+    resolved = parse_preset(data.get("preset"), where=where, base=base)
+    preset, config = resolved.name, resolved.config
     robot_speeds = {}
     for robot_name, (k, value) in speeds.items():
         with_speed(config, value, f"{where}: robots[{k}]")  # checked here, applied per robot

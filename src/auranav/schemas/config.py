@@ -27,12 +27,21 @@ and presses the robot sideways into the obstacle it passes.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields, replace
+from collections.abc import Mapping
+from dataclasses import field, fields
 from enum import Enum
 from typing import Any
 
 from auranav.amiro.ring_sensor import RING_MAX_TICKS, ring_distance_at, ring_ticks_at
 from auranav.errors import InputError
+from auranav.validation import (
+    Flag,
+    NonNegativeFloat,
+    PositiveFloat,
+    StrictInt,
+    config_model,
+    validate,
+)
 
 THESIS_ACTION_UNIT_MPS = 0.05
 """Speed of one dimensionless unit of the original's motor actions, in m/s."""
@@ -41,23 +50,7 @@ FRONT_RING_SENSORS = (2, 3, 4, 5)
 """LEFT_FRONT, FRONT_LEFT, FRONT_RIGHT, RIGHT_FRONT."""
 
 
-def _positive(owner: object, *names: str) -> None:
-    for name in names:
-        value = getattr(owner, name)
-        if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
-            raise InputError(
-                f"{type(owner).__name__}.{name} must be a positive number, got {value!r}"
-            )
-
-
-def _non_negative(owner: object, *names: str) -> None:
-    for name in names:
-        value = getattr(owner, name)
-        if not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
-            raise InputError(f"{type(owner).__name__}.{name} must be a number >= 0, got {value!r}")
-
-
-@dataclass(frozen=True)
+@config_model
 class PerceptionConfig:
     """Ages and the pose source of the perceptual schemas.
 
@@ -72,24 +65,15 @@ class PerceptionConfig:
         In (0, 1]: how far each new fix moves the stored offset (1 = jump to the fix).
     """
 
-    max_ring_age_s: float = 0.25
-    max_floor_age_s: float = 0.25
-    max_rfid_age_s: float = 0.5
-    max_odom_age_s: float = 0.2
-    max_fix_age_s: float = 0.5
-    odometry_between_fixes: bool = True
-    fix_weight: float = 0.35
+    max_ring_age_s: PositiveFloat = 0.25
+    max_floor_age_s: PositiveFloat = 0.25
+    max_rfid_age_s: PositiveFloat = 0.5
+    max_odom_age_s: PositiveFloat = 0.2
+    max_fix_age_s: PositiveFloat = 0.5
+    odometry_between_fixes: Flag = True
+    fix_weight: PositiveFloat = 0.35
 
     def __post_init__(self) -> None:
-        _positive(
-            self,
-            "max_ring_age_s",
-            "max_floor_age_s",
-            "max_rfid_age_s",
-            "max_odom_age_s",
-            "max_fix_age_s",
-            "fix_weight",
-        )
         if self.fix_weight > 1:
             raise InputError(
                 f"PerceptionConfig.fix_weight must be in (0, 1], got {self.fix_weight}"
@@ -105,7 +89,7 @@ class DriveLaw(Enum):
     """v = min(|sum|, v_nom) max(0, cos dphi); omega = k dphi + v kappa, limited."""
 
 
-@dataclass(frozen=True)
+@config_model
 class MoveRobotConfig:
     """move-robot: the window, the command rate and the drive law.
 
@@ -137,40 +121,22 @@ class MoveRobotConfig:
         Limits of |v| and |omega| for both laws.
     """
 
-    window_s: float = 0.04
-    period_s: float = 0.01
+    window_s: PositiveFloat = 0.04
+    period_s: PositiveFloat = 0.01
     law: DriveLaw = DriveLaw.HEADING
-    action_unit_mps: float = THESIS_ACTION_UNIT_MPS
-    max_length: float = 1.5
-    linear_gain_mps: float = 0.05
-    angular_gain_radps: float = 1.0
-    speed_scale: float = 1.0
-    nominal_speed_mps: float = 0.1
-    heading_gain_per_s: float = 4.0
-    curvature_feedforward: bool = True
-    max_speed_mps: float = 0.8
-    max_turn_radps: float = 4.0
-
-    def __post_init__(self) -> None:
-        if not isinstance(self.law, DriveLaw):
-            raise InputError(f"MoveRobotConfig.law must be a DriveLaw, got {self.law!r}")
-        _positive(
-            self,
-            "window_s",
-            "period_s",
-            "action_unit_mps",
-            "max_length",
-            "linear_gain_mps",
-            "angular_gain_radps",
-            "speed_scale",
-            "nominal_speed_mps",
-            "heading_gain_per_s",
-            "max_speed_mps",
-            "max_turn_radps",
-        )
+    action_unit_mps: PositiveFloat = THESIS_ACTION_UNIT_MPS
+    max_length: PositiveFloat = 1.5
+    linear_gain_mps: PositiveFloat = 0.05
+    angular_gain_radps: PositiveFloat = 1.0
+    speed_scale: PositiveFloat = 1.0
+    nominal_speed_mps: PositiveFloat = 0.1
+    heading_gain_per_s: PositiveFloat = 4.0
+    curvature_feedforward: Flag = True
+    max_speed_mps: PositiveFloat = 0.8
+    max_turn_radps: PositiveFloat = 4.0
 
 
-@dataclass(frozen=True)
+@config_model
 class WaitForObstacleConfig:
     """wait-for-obstacle: which ring sensors, the two thresholds and the hold time.
 
@@ -189,19 +155,17 @@ class WaitForObstacleConfig:
         Tick period, in seconds.
     """
 
-    sensors: tuple[int, ...] = FRONT_RING_SENSORS
-    stop_ticks: float = field(default_factory=lambda: float(round(ring_ticks_at(0.10))))
-    release_ticks: float = field(default_factory=lambda: float(round(ring_ticks_at(0.12))))
-    min_hold_s: float = 0.2
-    period_s: float = 0.04
+    sensors: tuple[StrictInt, ...] = FRONT_RING_SENSORS
+    stop_ticks: PositiveFloat = field(default_factory=lambda: float(round(ring_ticks_at(0.10))))
+    release_ticks: PositiveFloat = field(default_factory=lambda: float(round(ring_ticks_at(0.12))))
+    min_hold_s: NonNegativeFloat = 0.2
+    period_s: PositiveFloat = 0.04
 
     def __post_init__(self) -> None:
         if not self.sensors or any(s not in range(8) for s in self.sensors):
             raise InputError(
                 f"WaitForObstacleConfig.sensors must be ring indices 0..7, got {self.sensors}"
             )
-        _positive(self, "stop_ticks", "release_ticks", "period_s")
-        _non_negative(self, "min_hold_s")
         if self.release_ticks > self.stop_ticks:
             raise InputError(
                 "WaitForObstacleConfig.release_ticks must be <= stop_ticks, got "
@@ -209,7 +173,7 @@ class WaitForObstacleConfig:
             )
 
 
-@dataclass(frozen=True)
+@config_model
 class AvoidObstacleConfig:
     """avoid-obstacle (eq. 6.1): gains, angles, forward vector and the reading normalisation.
 
@@ -285,28 +249,30 @@ class AvoidObstacleConfig:
         Tick period, in seconds.
     """
 
-    alpha_2_mps: float = 0.12
-    phi_inner_rad: float = 1.0
-    forward_mps: float = 0.02
-    offset_ticks: float = field(default_factory=lambda: float(round(ring_ticks_at(0.18))))
-    full_scale_ticks: float = field(default_factory=lambda: float(round(ring_ticks_at(0.05))))
-    linear_in_distance: bool = True
-    path_yield: float = 0.0
-    stop_distance_m: float = 0.02
-    release_distance_m: float = 0.03
-    guard_sensors: tuple[int, ...] = (3, 4)
-    side_stop_distance_m: float = 0.012
-    side_release_distance_m: float = 0.02
-    blocked_timeout_s: float = 4.0
-    blocked_distance_m: float = 0.02
-    commit_side: bool = True
-    commit_activation: float = 0.3
-    commit_release_s: float = 0.5
-    period_s: float = 0.01
+    alpha_2_mps: PositiveFloat = 0.12
+    phi_inner_rad: PositiveFloat = 1.0
+    forward_mps: NonNegativeFloat = 0.02
+    offset_ticks: NonNegativeFloat = field(
+        default_factory=lambda: float(round(ring_ticks_at(0.18)))
+    )
+    full_scale_ticks: PositiveFloat = field(
+        default_factory=lambda: float(round(ring_ticks_at(0.05)))
+    )
+    linear_in_distance: Flag = True
+    path_yield: NonNegativeFloat = 0.0
+    stop_distance_m: NonNegativeFloat = 0.02
+    release_distance_m: PositiveFloat = 0.03
+    guard_sensors: tuple[StrictInt, ...] = (3, 4)
+    side_stop_distance_m: NonNegativeFloat = 0.012
+    side_release_distance_m: PositiveFloat = 0.02
+    blocked_timeout_s: PositiveFloat = 4.0
+    blocked_distance_m: PositiveFloat = 0.02
+    commit_side: Flag = True
+    commit_activation: PositiveFloat = 0.3
+    commit_release_s: PositiveFloat = 0.5
+    period_s: PositiveFloat = 0.01
 
     def __post_init__(self) -> None:
-        _positive(self, "alpha_2_mps", "phi_inner_rad", "period_s", "full_scale_ticks")
-        _non_negative(self, "forward_mps", "offset_ticks")
         if self.full_scale_ticks <= self.offset_ticks:
             raise InputError(
                 "AvoidObstacleConfig.full_scale_ticks must exceed offset_ticks, got "
@@ -316,19 +282,6 @@ class AvoidObstacleConfig:
             raise InputError(
                 f"AvoidObstacleConfig.phi_inner_rad must be < pi/2.5, got {self.phi_inner_rad}"
             )
-        if not isinstance(self.linear_in_distance, bool):
-            raise InputError(
-                "AvoidObstacleConfig.linear_in_distance must be true or false, got "
-                f"{self.linear_in_distance!r}"
-            )
-        _non_negative(self, "path_yield", "stop_distance_m", "side_stop_distance_m")
-        _positive(
-            self,
-            "release_distance_m",
-            "side_release_distance_m",
-            "blocked_timeout_s",
-            "blocked_distance_m",
-        )
         if self.path_yield >= 1:
             raise InputError(
                 f"AvoidObstacleConfig.path_yield must be in [0, 1), got {self.path_yield}"
@@ -343,11 +296,6 @@ class AvoidObstacleConfig:
                     f"AvoidObstacleConfig.{prefix}release_distance_m must exceed "
                     f"{prefix}stop_distance_m, got {release} <= {stop}"
                 )
-        if not isinstance(self.commit_side, bool):
-            raise InputError(
-                f"AvoidObstacleConfig.commit_side must be true or false, got {self.commit_side!r}"
-            )
-        _positive(self, "commit_activation", "commit_release_s")
         if self.commit_activation > 1:
             raise InputError(
                 "AvoidObstacleConfig.commit_activation must be in (0, 1], got "
@@ -402,7 +350,7 @@ class AvoidObstacleConfig:
         return ring_distance_at(self.full_scale_ticks)
 
 
-@dataclass(frozen=True)
+@config_model
 class MoveToTargetConfig:
     """move-to-target: speed along the path, goal test and curvature estimate.
 
@@ -422,16 +370,13 @@ class MoveToTargetConfig:
         within 2 mm at 0.1 m/s.
     """
 
-    speed_mps: float = 0.1
-    crossbar_max_ticks: float = 10000.0
-    lookahead_m: float = 0.02
-    period_s: float = 0.02
-
-    def __post_init__(self) -> None:
-        _positive(self, "speed_mps", "crossbar_max_ticks", "lookahead_m", "period_s")
+    speed_mps: PositiveFloat = 0.1
+    crossbar_max_ticks: PositiveFloat = 10000.0
+    lookahead_m: PositiveFloat = 0.02
+    period_s: PositiveFloat = 0.02
 
 
-@dataclass(frozen=True)
+@config_model
 class StayOnPathConfig:
     """stay-on-path: the scale of the toward field.
 
@@ -443,14 +388,11 @@ class StayOnPathConfig:
         Tick period, in seconds.
     """
 
-    gain_mps: float = 0.05
-    period_s: float = 0.01
-
-    def __post_init__(self) -> None:
-        _positive(self, "gain_mps", "period_s")
+    gain_mps: PositiveFloat = 0.05
+    period_s: PositiveFloat = 0.01
 
 
-@dataclass(frozen=True)
+@config_model
 class SchemaConfig:
     """All schema settings of one robot.
 
@@ -468,10 +410,7 @@ class SchemaConfig:
     avoid_obstacle: AvoidObstacleConfig = field(default_factory=AvoidObstacleConfig)
     move_to_target: MoveToTargetConfig = field(default_factory=MoveToTargetConfig)
     stay_on_path: StayOnPathConfig = field(default_factory=StayOnPathConfig)
-    service_timeout_s: float = 0.5
-
-    def __post_init__(self) -> None:
-        _positive(self, "service_timeout_s")
+    service_timeout_s: PositiveFloat = 0.5
 
     @classmethod
     def preset(cls, name: str) -> SchemaConfig:
@@ -493,32 +432,58 @@ class SchemaConfig:
             return _thesis()
         raise InputError(f"unknown schema preset {name!r}; expected one of: default, thesis")
 
-    def with_overrides(self, overrides: dict[str, dict[str, Any]]) -> SchemaConfig:
-        """Return a copy with some fields of the parts replaced (as read from a scenario file).
+    def with_overrides(self, overrides: Any, *, where: str = "", at: str = "") -> SchemaConfig:
+        """Return a copy with some fields of the parts replaced (as read from a file).
 
         Parameters
         ----------
-        overrides : dict
-            ``{part: {field: value}}``, e.g. ``{"move_robot": {"speed_scale": 2.0}}``.
+        overrides : mapping
+            ``{part: {field: value}}``, e.g. ``{"move_robot": {"law": "thesis"}}``; values as
+            in YAML (an enum by its string, a tuple as a list).
+        where : str
+            The file of the overrides, the start of an error message.
+        at : str
+            Key path of the overrides in that file (``preset.overrides``).
 
         Returns
         -------
         SchemaConfig
+
+        Raises
+        ------
+        InputError
+            An unknown part or setting, or a value of the wrong type, in one line naming the
+            key path (``move_robot.law``), what was expected and what was given.
         """
-        parts: dict[str, Any] = {}
-        known = {f.name for f in fields(self)}
+        prefix = ": ".join(p for p in (where, at) if p)
+        prefix = f"{prefix}: " if prefix else ""
+        if overrides is None:
+            return self
+        if not isinstance(overrides, Mapping):
+            raise InputError(
+                f"{prefix}overrides must be a mapping {{part: {{field: value}}}}, got {overrides!r}"
+            )
+        parts = [f.name for f in fields(self) if f.name != "service_timeout_s"]
+        merged: dict[str, Any] = {f.name: getattr(self, f.name) for f in fields(self)}
         for part, values in overrides.items():
-            if part not in known or part == "service_timeout_s":
-                raise InputError(f"unknown schema config part {part!r}; expected one of {known}")
+            if part not in parts:
+                raise InputError(
+                    f"{prefix}unknown schema config part {part!r}; expected one of "
+                    f"{', '.join(parts)}"
+                )
+            if not isinstance(values, Mapping):
+                raise InputError(
+                    f"{prefix}'{part}' must be a mapping {{field: value}}, got {values!r}"
+                )
             current = getattr(self, part)
-            names = {f.name for f in fields(current)}
-            unknown = set(values) - names
+            names = [f.name for f in fields(current)]
+            unknown = sorted(str(k) for k in values if k not in names)
             if unknown:
                 raise InputError(
-                    f"unknown {part} settings {sorted(unknown)}; expected {sorted(names)}"
+                    f"{prefix}unknown {part} settings {unknown}; expected some of {names}"
                 )
-            parts[part] = replace(current, **values)
-        return replace(self, **parts)
+            merged[part] = {**{n: getattr(current, n) for n in names}, **values}
+        return validate(SchemaConfig, merged, where=where, at=at)
 
 
 def _thesis() -> SchemaConfig:
