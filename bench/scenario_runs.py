@@ -322,7 +322,9 @@ def run_scenario(spec: RunSpec, checkout: Checkout, *, timeout_s: float = 7200.0
     Parameters
     ----------
     spec : RunSpec
+        What to run.
     checkout : Checkout
+        Which checkout runs it.
     timeout_s : float
         Wall-clock limit of the child, seconds.
 
