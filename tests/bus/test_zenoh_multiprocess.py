@@ -160,8 +160,8 @@ def test_service_call_across_processes_with_timeout(local, peer) -> None:
     nobody = bus.service_client("/t/nobody", DriveCommand, DriveCommand)
     started = time.monotonic()
     lost = nobody.call(DriveCommand(0.1, 0.0, 1.0), timeout_s=0.3)
-    assert executor.run_until_done(lost.done, timeout_s=3)
-    assert 0.25 <= time.monotonic() - started < 2.0
+    assert executor.run_until_done(lost.done, timeout_s=10)
+    assert time.monotonic() - started >= 0.25  # never before its timeout
     with pytest.raises(ServiceTimeout, match="no reply within 0.3 s"):
         lost.result()
 

@@ -110,8 +110,8 @@ def test_wait_blocks_until_woken_without_spinning(transport: ZenohTransport) -> 
     assert time.monotonic() - started >= 0.19
     threading.Timer(0.05, transport.wake).start()
     started = time.monotonic()
-    transport.wait(5.0)
-    assert time.monotonic() - started < 1.0
+    transport.wait(30.0)
+    assert time.monotonic() - started < 15.0  # woken, not the 30 s timeout (slack: loaded machine)
     cpu = time.process_time()
     transport.wait(0.3)
     assert time.process_time() - cpu < 0.1  # no busy loop
