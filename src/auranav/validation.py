@@ -47,7 +47,7 @@ StrictInt = Annotated[int, Strict()]
 """An integer (a boolean, a float or a string is not)."""
 Count = Annotated[int, Strict(), Ge(0)]
 """An integer >= 0."""
-PositiveInt = Annotated[int, Strict(), Gt(0)]
+PositiveInt = Annotated[int, Strict(), Ge(1)]
 """An integer >= 1."""
 Flag = Annotated[bool, Strict()]
 """``true`` or ``false`` (not 0, 1, "yes")."""
@@ -69,7 +69,9 @@ _EXPECTED: dict[str, Callable[[dict[str, Any]], str]] = {
     "bool_type": lambda ctx: "true or false",
     "bool_parsing": lambda ctx: "true or false",
     "string_type": lambda ctx: "a string",
-    "greater_than": lambda ctx: f"a number > {_num(ctx.get('gt'))}",
+    "greater_than": lambda ctx: (
+        "a positive number" if ctx.get("gt") == 0 else f"a number > {_num(ctx.get('gt'))}"
+    ),
     "greater_than_equal": lambda ctx: f"a number >= {_num(ctx.get('ge'))}",
     "less_than": lambda ctx: f"a number < {_num(ctx.get('lt'))}",
     "less_than_equal": lambda ctx: f"a number <= {_num(ctx.get('le'))}",
@@ -158,6 +160,8 @@ def describe(error: ValidationError, where: str, at: str = "") -> str:
         return _one_line(f"{prefix}{where_key}{text}")
     expected = _EXPECTED.get(kind)
     wanted = expected(ctx) if expected is not None else str(first.get("msg", kind)).lower()
+    if kind == "greater_than_equal" and type(first.get("input")) is int:
+        wanted = f"an integer >= {_num(ctx.get('ge'))}"
     subject = f"'{path}'" if path else "the value"
     return _one_line(f"{prefix}{subject} must be {wanted}, got {_got(first.get('input'))}")
 
@@ -264,7 +268,7 @@ def read_yaml(path: Path, what: str) -> Any:
     try:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
-        raise InputError(f"{what} {path} does not exist") from None
+        raise InputError(f"cannot read {what} {path}: it does not exist") from None
     except UnicodeDecodeError:
         raise InputError(f"{path}: not valid YAML (not UTF-8 text)") from None
     except OSError as error:

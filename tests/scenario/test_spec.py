@@ -49,7 +49,7 @@ def test_robot_count_places_stations_first_then_the_loop():
         ),
         (
             {"world": "aal", "robots": [{"name": "a", "station": "Stock 1", "facing": "up"}]},
-            "'facing' must be 'route' or 'away', got 'up'",
+            r"'robots\[0\].facing' must be one of 'route' or 'away', got 'up'",
         ),
         (
             {
@@ -65,11 +65,11 @@ def test_robot_count_places_stations_first_then_the_loop():
                 "robots": [{"name": "a", "station": "Stock 1"}],
                 "generator": {"orders_per_robot": 0},
             },
-            "orders_per_robot must be an integer >= 1",
+            "'generator.orders_per_robot' must be an integer >= 1, got 0",
         ),
         (
             {"world": "aal", "robots": [{"name": "a", "station": "Stock 1"}], "speed": 3},
-            "unknown keys \\['speed'\\]",
+            "unknown key 'speed'",
         ),
         (
             {"world": "aal", "robots": [{"name": "a", "station": "Stock 1", "speed_mps": 0}]},
@@ -88,12 +88,60 @@ def test_robot_count_places_stations_first_then_the_loop():
             {"world": "aal", "robots": [{"name": "a", "station": "Stock 1", "speed_mps": True}]},
             r"robots\[0\]: 'speed_mps' must be a speed in m/s > 0 .* got True",
         ),
+        # issue 12: booleans and strings are not numbers; enums from their YAML string
+        (
+            {"world": "aal", "robots": [{"name": "a", "station": "Stock 1"}], "dwell_s": True},
+            "'dwell_s' must be a number, got True",
+        ),
+        (
+            {
+                "world": "aal",
+                "robots": [{"name": "a", "station": "Stock 1"}],
+                "drive": {"max_wheel_speed_mps": True},
+            },
+            "'drive.max_wheel_speed_mps' must be a number, got True",
+        ),
+        (
+            {
+                "world": "aal",
+                "robots": [{"name": "a", "station": "Stock 1"}],
+                "rates": {"ring_hz": "fast"},
+            },
+            "'rates.ring_hz' must be a number, got 'fast'",
+        ),
+        (
+            {
+                "world": "aal",
+                "robots": [{"name": "a", "station": "Stock 1"}],
+                "orders": [{"robot": "a", "to": True}],
+            },
+            r"'orders\[0\].to' must be",
+        ),
     ],
 )
 def test_bad_scenarios_fail_with_one_clear_line(data, match, tmp_path):
     with pytest.raises(InputError, match=match) as info:
         parse_scenario(data, source=tmp_path / "s.yaml")
     assert "\n" not in str(info.value) and "s.yaml" in str(info.value)
+
+
+def test_issue_12_preset_override_of_an_enum_works():
+    data = {
+        "world": "aal",
+        "robots": [{"name": "a", "station": "Stock 1"}],
+        "preset": {"name": "default", "overrides": {"move_robot": {"law": "thesis"}}},
+    }
+    s = parse_scenario(data)
+    assert s.schema_config.move_robot.law.value == "thesis"
+
+
+def test_robot_count_errors_name_no_command_line_flag():
+    with pytest.raises(InputError, match="at least 1 robot") as info:
+        with_robot_count(load_scenario("default"), 0)
+    assert "--" not in str(info.value)
+    with pytest.raises(InputError, match=r"200 robots do not fit: 5 on stations") as info:
+        with_robot_count(load_scenario("default"), 200)
+    assert "--" not in str(info.value)
 
 
 def test_unknown_scenario_lists_the_builtins():

@@ -26,7 +26,9 @@ def test_unknown_preset_lists_the_valid_ones():
 
 
 def test_validation_names_the_field():
-    with pytest.raises(InputError, match=r"MoveRobotConfig: 'window_s' must be a number > 0"):
+    with pytest.raises(
+        InputError, match=r"MoveRobotConfig: 'window_s' must be a positive number, got 0.0"
+    ):
         MoveRobotConfig(window_s=0.0)
     with pytest.raises(InputError, match=r"'law' must be one of 'thesis' or 'heading', got 'x'"):
         MoveRobotConfig(law="x")  # type: ignore[arg-type]

@@ -97,18 +97,24 @@ def test_reads_a_yaml_file(tmp_path: Path) -> None:
         ({"obstacles": [{"type": "cone"}]}, "'type' must be 'box' or 'cylinder'"),
         (
             {"obstacles": [{"type": "cylinder", "x_m": 1, "y_m": 1, "radius_m": "big"}]},
-            "'radius_m' must be a finite",
+            r"'obstacles\[0\].radius_m' must be a number, got 'big'",
         ),
-        ({"rates": {"ring_hz": -1}}, "ring_hz must be a positive number"),
-        ({"rates": {"ring": 25}}, r"unknown keys \['ring'\]"),
+        ({"rates": {"ring_hz": -1}}, "'rates.ring_hz' must be a positive number, got -1"),
+        ({"rates": {"ring": 25}}, "unknown key 'ring' in 'rates'"),
         ({"collisions": "bounce"}, "'collisions' must be"),
-        ({"colour": "red"}, r"unknown keys \['colour'\]"),
-        ({"seed": -3}, "'seed' must be a non-negative integer"),
+        ({"colour": "red"}, "unknown key 'colour'"),
+        ({"seed": -3}, "'seed' must be an integer >= 0, got -3"),
+        # issue 12: booleans are not numbers, strings are not numbers, one line with the key path
+        ({"seed": True}, "'seed' must be an integer, got True"),
+        ({"drive": {"max_wheel_speed_mps": True}}, "'drive.max_wheel_speed_mps' must be a number"),
+        ({"noise": {"ring_sd_ticks": "x"}}, "'noise.ring_sd_ticks' must be a number, got 'x'"),
+        ({"robots": [{"name": "r", "station": 1.5}]}, r"'robots\[0\].station' must be"),
     ],
 )
 def test_bad_scenarios_name_the_problem(change: dict[str, object], message: str) -> None:
-    with pytest.raises(InputError, match=message):
+    with pytest.raises(InputError, match=message) as info:
         parse_sim_scenario({**BASE, **change}, where="s.yaml", loader=_loader)
+    assert str(info.value).startswith("s.yaml: ") and "\n" not in str(info.value)
 
 
 def test_bad_yaml_file(tmp_path: Path) -> None:

@@ -73,7 +73,10 @@ def _scenario(args: argparse.Namespace):  # type: ignore[no-untyped-def]
                 raise UsageError(str(error)) from None
         scenario = replace(scenario, preset=preset.name, schema_config=preset.config)
     if args.robots is not None:
-        scenario = with_robot_count(scenario, args.robots)
+        try:
+            scenario = with_robot_count(scenario, args.robots)
+        except InputError as error:
+            raise UsageError(f"--robots {args.robots}: {error}") from None
     return scenario
 
 

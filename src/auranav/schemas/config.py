@@ -40,6 +40,7 @@ from auranav.validation import (
     PositiveFloat,
     StrictInt,
     config_model,
+    is_finite_number,
     validate,
 )
 
@@ -48,6 +49,24 @@ THESIS_ACTION_UNIT_MPS = 0.05
 
 FRONT_RING_SENSORS = (2, 3, 4, 5)
 """LEFT_FRONT, FRONT_LEFT, FRONT_RIGHT, RIGHT_FRONT."""
+
+
+def _positive(owner: object, *names: str) -> None:
+    """Check fields typed plain ``float`` (no annotated constraint): finite and > 0."""
+    for name in names:
+        value = getattr(owner, name)
+        if not is_finite_number(value) or value <= 0:
+            raise InputError(
+                f"{type(owner).__name__}.{name} must be a positive number, got {value!r}"
+            )
+
+
+def _non_negative(owner: object, *names: str) -> None:
+    """Check fields typed plain ``float`` (no annotated constraint): finite and >= 0."""
+    for name in names:
+        value = getattr(owner, name)
+        if not is_finite_number(value) or value < 0:
+            raise InputError(f"{type(owner).__name__}.{name} must be a number >= 0, got {value!r}")
 
 
 @config_model

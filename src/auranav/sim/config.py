@@ -2,27 +2,14 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import field
 from typing import Literal
 
-import numpy as np
-
 from auranav.errors import InputError
+from auranav.validation import Flag, NonNegativeFloat, PositiveFloat, StrictInt, config_model
 
 
-def _positive(owner: str, **values: float) -> None:
-    for key, value in values.items():
-        if not (np.isfinite(value) and value > 0):
-            raise InputError(f"{owner}: {key} must be a positive number, got {value}")
-
-
-def _non_negative(owner: str, **values: float) -> None:
-    for key, value in values.items():
-        if not (np.isfinite(value) and value >= 0):
-            raise InputError(f"{owner}: {key} must be a non-negative number, got {value}")
-
-
-@dataclass(frozen=True)
+@config_model
 class RateConfig:
     """Simulated step and sensor rates.
 
@@ -44,33 +31,24 @@ class RateConfig:
     one step; every sample carries its true time.
     """
 
-    step_s: float = 0.01
-    ring_hz: float = 25.0
-    rfid_hz: float = 25.0
-    tracking_hz: float = 15.0
-    odom_hz: float = 50.0
-    floor_publish_hz: float = 100.0
+    step_s: PositiveFloat = 0.01
+    ring_hz: PositiveFloat = 25.0
+    rfid_hz: PositiveFloat = 25.0
+    tracking_hz: PositiveFloat = 15.0
+    odom_hz: PositiveFloat = 50.0
+    floor_publish_hz: PositiveFloat = 100.0
 
     def __post_init__(self) -> None:
-        _positive(
-            "rates",
-            step_s=self.step_s,
-            ring_hz=self.ring_hz,
-            rfid_hz=self.rfid_hz,
-            tracking_hz=self.tracking_hz,
-            odom_hz=self.odom_hz,
-            floor_publish_hz=self.floor_publish_hz,
-        )
         for key in ("ring_hz", "rfid_hz", "tracking_hz", "odom_hz", "floor_publish_hz"):
             rate = getattr(self, key)
             if rate * self.step_s > 1.0 + 1e-9:
                 raise InputError(
-                    f"rates: {key} = {rate} Hz is faster than the step of {self.step_s} s "
+                    f"{key} = {rate:g} Hz is faster than the step of {self.step_s} s "
                     f"(at most {1.0 / self.step_s:g} Hz)"
                 )
 
 
-@dataclass(frozen=True)
+@config_model
 class DriveConfig:
     """Limits and dynamics of the differential drive.
 
@@ -86,20 +64,12 @@ class DriveConfig:
         (assumed 0.03; 0 disables the lag).
     """
 
-    max_wheel_speed_mps: float = 0.8
-    max_wheel_accel_mps2: float = 2.0
-    wheel_lag_s: float = 0.03
-
-    def __post_init__(self) -> None:
-        _positive(
-            "drive",
-            max_wheel_speed_mps=self.max_wheel_speed_mps,
-            max_wheel_accel_mps2=self.max_wheel_accel_mps2,
-        )
-        _non_negative("drive", wheel_lag_s=self.wheel_lag_s)
+    max_wheel_speed_mps: PositiveFloat = 0.8
+    max_wheel_accel_mps2: PositiveFloat = 2.0
+    wheel_lag_s: NonNegativeFloat = 0.03
 
 
-@dataclass(frozen=True)
+@config_model
 class NoiseConfig:
     """Noise of the sensors, the wheels and the tracking system.
 
@@ -127,27 +97,17 @@ class NoiseConfig:
         Position noise written into the tracking log (0: the log is the ground truth).
     """
 
-    enabled: bool = True
-    ring_sd_ticks: float = 4.6
-    floor: bool = True
-    floor_gain_spread_sd: float = 0.05
-    wheel_slip_sd: float = 0.01
-    wheel_scale_sd: float = 0.005
-    pose_fix_sd_m: float = 0.003
-    pose_fix_heading_sd_rad: float = 0.01
-    tracking_log_sd_m: float = 0.0
+    enabled: Flag = True
+    ring_sd_ticks: NonNegativeFloat = 4.6
+    floor: Flag = True
+    floor_gain_spread_sd: NonNegativeFloat = 0.05
+    wheel_slip_sd: NonNegativeFloat = 0.01
+    wheel_scale_sd: NonNegativeFloat = 0.005
+    pose_fix_sd_m: NonNegativeFloat = 0.003
+    pose_fix_heading_sd_rad: NonNegativeFloat = 0.01
+    tracking_log_sd_m: NonNegativeFloat = 0.0
 
     def __post_init__(self) -> None:
-        _non_negative(
-            "noise",
-            ring_sd_ticks=self.ring_sd_ticks,
-            floor_gain_spread_sd=self.floor_gain_spread_sd,
-            wheel_slip_sd=self.wheel_slip_sd,
-            wheel_scale_sd=self.wheel_scale_sd,
-            pose_fix_sd_m=self.pose_fix_sd_m,
-            pose_fix_heading_sd_rad=self.pose_fix_heading_sd_rad,
-            tracking_log_sd_m=self.tracking_log_sd_m,
-        )
         if self.floor_gain_spread_sd > 0.3:
             raise InputError(
                 f"noise: floor_gain_spread_sd must be at most 0.3, got {self.floor_gain_spread_sd}"
@@ -157,7 +117,7 @@ class NoiseConfig:
 CollisionPolicy = Literal["stop", "continue"]
 
 
-@dataclass(frozen=True)
+@config_model
 class SimConfig:
     """Everything that configures one simulator.
 
@@ -181,22 +141,14 @@ class SimConfig:
     rates: RateConfig = field(default_factory=RateConfig)
     drive: DriveConfig = field(default_factory=DriveConfig)
     noise: NoiseConfig = field(default_factory=NoiseConfig)
-    ring_rays_per_sensor: int = 9
-    command_timeout_s: float | None = 0.3
+    ring_rays_per_sensor: StrictInt = 9
+    command_timeout_s: PositiveFloat | None = 0.3
     on_collision: CollisionPolicy = "stop"
-    time_limit_s: float | None = None
+    time_limit_s: PositiveFloat | None = None
 
     def __post_init__(self) -> None:
         if self.ring_rays_per_sensor < 1 or self.ring_rays_per_sensor % 2 == 0:
             raise InputError(
                 "ring_rays_per_sensor must be a positive odd integer, "
                 f"got {self.ring_rays_per_sensor}"
-            )
-        if self.command_timeout_s is not None:
-            _positive("sim", command_timeout_s=self.command_timeout_s)
-        if self.time_limit_s is not None:
-            _positive("sim", time_limit_s=self.time_limit_s)
-        if self.on_collision not in ("stop", "continue"):
-            raise InputError(
-                f"on_collision must be 'stop' or 'continue', got {self.on_collision!r}"
             )

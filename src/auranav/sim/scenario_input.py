@@ -27,19 +27,27 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Protocol
-
-import yaml
+from typing import Any, Literal, Protocol
 
 from auranav.errors import InputError
 from auranav.fields.grid_frame import GridFrame
-from auranav.sim.config import DriveConfig, NoiseConfig, RateConfig, SimConfig
+from auranav.sim.config import CollisionPolicy, DriveConfig, NoiseConfig, RateConfig, SimConfig
 from auranav.sim.obstacles import BoxObstacle, CylinderObstacle, Obstacle
 from auranav.sim.robot_spec import RobotSpec
 from auranav.sim.simulator import AmiroSim
 from auranav.sim.tracking_log import TrackingLog
+from auranav.validation import (
+    Count,
+    Number,
+    PositiveFloat,
+    StrictInt,
+    Text,
+    config_model,
+    read_yaml,
+    validate,
+)
 from auranav.world.world import normalise_station_name
 
 
@@ -89,17 +97,92 @@ class ScenarioWorld(Protocol):
 WorldLoader = Callable[[str], ScenarioWorld]
 """Turns the ``world`` entry (a name or a path) into a world."""
 
-_TOP_KEYS = {
-    "world",
-    "seed",
-    "robots",
-    "obstacles",
-    "noise",
-    "rates",
-    "drive",
-    "collisions",
-    "command_timeout_s",
-}
+
+@config_model
+class RobotEntry:
+    """One ``robots`` entry of a scenario file: a name and exactly one way to place it.
+
+    Parameters
+    ----------
+    name : str
+        Robot name.
+    station : str or int or None
+        Start on this station (name in any spelling, or its tag id).
+    tag : int or None
+        Start on this tag.
+    x_m, y_m : float or None
+        Start at this position, metres.
+    heading_deg : float or None
+        Start heading, degrees counter-clockwise from +x (None: 0, or along the route out of
+        the station in a full scenario).
+    """
+
+    name: Text
+    station: Text | StrictInt | None = None
+    tag: StrictInt | None = None
+    x_m: Number | None = None
+    y_m: Number | None = None
+    heading_deg: Number | None = None
+
+
+@config_model
+class BoxEntry:
+    """A box obstacle of a scenario file (``type: box``; angles in degrees)."""
+
+    type: Literal["box"]
+    x_m: Number
+    y_m: Number
+    length_m: Number
+    width_m: Number
+    yaw_deg: Number = 0.0
+    name: Text | None = None
+
+
+@config_model
+class CylinderEntry:
+    """A cylinder obstacle of a scenario file (``type: cylinder``)."""
+
+    type: Literal["cylinder"]
+    x_m: Number
+    y_m: Number
+    radius_m: Number
+    name: Text | None = None
+
+
+@config_model
+class SimScenarioFile:
+    """The simulator part of a scenario file, as written (see the module docstring).
+
+    Parameters
+    ----------
+    world : str
+        A built-in world name or a path.
+    robots : tuple of RobotEntry
+        At least one.
+    seed : int or None
+        Seed, >= 0.
+    obstacles : tuple
+        Mappings with ``type: box`` or ``type: cylinder`` (checked by :class:`BoxEntry`,
+        :class:`CylinderEntry`).
+    noise : bool or mapping
+        ``true``/``false`` switches every term; a mapping gives :class:`NoiseConfig` fields.
+    rates, drive : RateConfig, DriveConfig
+        Their fields.
+    collisions : {"stop", "continue"}
+        The collision policy.
+    command_timeout_s : float or None
+        The command watchdog, None to disable.
+    """
+
+    world: Text
+    robots: tuple[RobotEntry, ...]
+    seed: Count | None = None
+    obstacles: tuple[Any, ...] = ()
+    noise: Any = True
+    rates: RateConfig = field(default_factory=RateConfig)
+    drive: DriveConfig = field(default_factory=DriveConfig)
+    collisions: CollisionPolicy = "stop"
+    command_timeout_s: PositiveFloat | None = 0.3
 
 
 @dataclass(frozen=True)
@@ -170,14 +253,7 @@ def read_sim_scenario(
     SimScenario
     """
     file = Path(path)
-    try:
-        text = file.read_text(encoding="utf-8")
-    except OSError as error:
-        raise InputError(f"cannot read scenario {file}: {error.strerror}") from error
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as error:
-        raise InputError(f"scenario {file} is not valid YAML: {error}") from error
+    data = read_yaml(file, "scenario")
     return parse_sim_scenario(
         data, where=str(file), loader=loader, base=base if base is not None else file.parent
     )
@@ -189,7 +265,6 @@ def parse_sim_scenario(
     where: str = "scenario",
     loader: WorldLoader | None = None,
     base: Path | None = None,
-    extra_keys: frozenset[str] = frozenset(),
 ) -> SimScenario:
     """Validate a scenario mapping and load its world.
 
@@ -203,160 +278,131 @@ def parse_sim_scenario(
         Loads the ``world`` entry; default ``auranav.world.load_world``.
     base : Path or None
         Folder against which a relative world path that exists is resolved.
-    extra_keys : frozenset of str
-        Top-level keys that other parts of the scenario format own (accepted, not read here).
 
     Returns
     -------
     SimScenario
     """
-    if not isinstance(data, Mapping):
-        raise InputError(f"{where}: a scenario must be a mapping, got {type(data).__name__}")
-    unknown = sorted(set(data) - _TOP_KEYS - extra_keys)
-    if unknown:
-        raise InputError(f"{where}: unknown keys {unknown}; expected some of {sorted(_TOP_KEYS)}")
-    world_entry = data.get("world")
-    if not isinstance(world_entry, str) or not world_entry.strip():
+    entry: SimScenarioFile = validate(SimScenarioFile, data, where=where)
+    return build_sim_scenario(entry, where=where, loader=loader, base=base)
+
+
+def build_sim_scenario(
+    entry: SimScenarioFile,
+    *,
+    where: str,
+    loader: WorldLoader | None = None,
+    base: Path | None = None,
+) -> SimScenario:
+    """Load the world of a validated scenario file and place its robots and obstacles.
+
+    Parameters
+    ----------
+    entry : SimScenarioFile
+        The validated file (a full scenario's model derives from it).
+    where : str
+        Name of the source for error messages (a file name).
+    loader : callable or None
+        Loads the ``world`` entry; default ``auranav.world.load_world``.
+    base : Path or None
+        Folder against which a relative world path that exists is resolved.
+
+    Returns
+    -------
+    SimScenario
+
+    Raises
+    ------
+    InputError
+        An unknown station or tag, a robot placed twice or not at all, a bad obstacle.
+    """
+    world_entry = entry.world
+    if not world_entry.strip():
         raise InputError(f"{where}: 'world' must be a world name or a path, got {world_entry!r}")
     if base is not None and (base / world_entry).exists():
         world_entry = str(base / world_entry)
     world = (loader or _default_loader)(world_entry)
-    robots = _robots(data.get("robots"), world, where)
-    obstacles = tuple(
-        _obstacle(item, k, where) for k, item in enumerate(_list(data, "obstacles", where))
-    )
-    config = _config(data, where)
-    seed = data.get("seed")
-    if seed is not None and (not isinstance(seed, int) or isinstance(seed, bool) or seed < 0):
-        raise InputError(f"{where}: 'seed' must be a non-negative integer, got {seed!r}")
-    return SimScenario(world, robots, obstacles, config, seed)
+    robots = _robots(entry.robots, world, where)
+    obstacles = tuple(_obstacle(item, k, where) for k, item in enumerate(entry.obstacles))
+    return SimScenario(world, robots, obstacles, _config(entry, where), entry.seed)
 
 
-def _list(data: Mapping[str, Any], key: str, where: str) -> list[Any]:
-    value = data.get(key)
-    if value is None:
-        return []
-    if not isinstance(value, list):
-        raise InputError(f"{where}: '{key}' must be a list, got {type(value).__name__}")
-    return value
-
-
-def _number(item: Mapping[str, Any], key: str, where: str, default: float | None = None) -> float:
-    value = item.get(key, default)
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise InputError(f"{where}: '{key}' must be a finite number, got {value!r}")
-    return float(value)
-
-
-def _check_keys(item: Any, allowed: set[str], where: str) -> Mapping[str, Any]:
-    if not isinstance(item, Mapping):
-        raise InputError(f"{where}: expected a mapping, got {item!r}")
-    unknown = sorted(set(item) - allowed)
-    if unknown:
-        raise InputError(f"{where}: unknown keys {unknown}; expected some of {sorted(allowed)}")
-    return item
-
-
-def _robots(items: Any, world: ScenarioWorld, where: str) -> tuple[RobotSpec, ...]:
-    if not isinstance(items, list) or not items:
-        raise InputError(f"{where}: 'robots' must be a non-empty list, got {items!r}")
+def _robots(items: Sequence[RobotEntry], world: ScenarioWorld, where: str) -> tuple[RobotSpec, ...]:
+    if not items:
+        raise InputError(f"{where}: 'robots' must be a non-empty list, got []")
     tags = list(world.tags)
     by_id = {int(t.id): t for t in tags}
     by_station = {normalise_station_name(t.station): t for t in tags if t.station}
     robots = []
-    for k, raw in enumerate(items):
-        entry = f"{where}: robots[{k}]"
-        item = _check_keys(raw, {"name", "x_m", "y_m", "heading_deg", "station", "tag"}, entry)
-        name = item.get("name")
-        if not isinstance(name, str):
-            raise InputError(f"{entry}: 'name' must be a string, got {name!r}")
+    for item in items:
+        name = item.name
         entry = f"{where}: robot {name!r}"
-        given = [key for key in ("station", "tag", "x_m") if key in item]
-        if len(given) != 1 or ("x_m" in item) != ("y_m" in item):
+        given = [
+            key
+            for key, value in (("station", item.station), ("tag", item.tag), ("x_m", item.x_m))
+            if value is not None
+        ]
+        if len(given) != 1 or (item.x_m is None) != (item.y_m is None):
             raise InputError(f"{entry}: give exactly one of 'station', 'tag' or 'x_m' and 'y_m'")
-        heading = math.radians(_number(item, "heading_deg", entry, 0.0))
-        if "station" in item:
-            station = item["station"]
-            if isinstance(station, int) and not isinstance(station, bool):
+        heading = math.radians(item.heading_deg or 0.0)
+        if item.station is not None:
+            station = item.station
+            if isinstance(station, int):
                 tag = by_id.get(station)
-            elif isinstance(station, str):
+            else:
                 tag = by_station.get(normalise_station_name(station))
                 if tag is None and station.strip().isdigit():
                     tag = by_id.get(int(station))
-            else:
-                tag = None
             if tag is None or (tag.station is None):
                 names = ", ".join(t.station for t in tags if t.station) or "none"
                 raise InputError(f"{entry}: unknown station {station!r}; stations: {names}")
             x, y = tag.x_m, tag.y_m
-        elif "tag" in item:
-            tag_id = item["tag"]
-            if tag_id not in by_id:
-                raise InputError(f"{entry}: unknown tag {tag_id!r}; tags: {sorted(by_id)}")
-            x, y = by_id[tag_id].x_m, by_id[tag_id].y_m
+        elif item.tag is not None:
+            if item.tag not in by_id:
+                raise InputError(f"{entry}: unknown tag {item.tag!r}; tags: {sorted(by_id)}")
+            x, y = by_id[item.tag].x_m, by_id[item.tag].y_m
         else:
-            x, y = _number(item, "x_m", entry), _number(item, "y_m", entry)
+            assert item.x_m is not None and item.y_m is not None
+            x, y = item.x_m, item.y_m
         robots.append(RobotSpec(name, float(x), float(y), heading))
     return tuple(robots)
 
 
 def _obstacle(raw: Any, k: int, where: str) -> Obstacle:
-    entry = f"{where}: obstacles[{k}]"
-    if not isinstance(raw, Mapping):
-        raise InputError(f"{entry}: expected a mapping, got {raw!r}")
-    kind = raw.get("type")
-    name = raw.get("name", f"obstacle{k}")
-    if not isinstance(name, str):
-        raise InputError(f"{entry}: 'name' must be a string, got {name!r}")
+    at = f"obstacles[{k}]"
+    kind = raw.get("type") if isinstance(raw, Mapping) else None
     if kind == "box":
-        item = _check_keys(
-            raw, {"type", "name", "x_m", "y_m", "length_m", "width_m", "yaw_deg"}, entry
-        )
+        box: BoxEntry = validate(BoxEntry, raw, where=where, at=at)
         return BoxObstacle(
-            name,
-            _number(item, "x_m", entry),
-            _number(item, "y_m", entry),
-            _number(item, "length_m", entry),
-            _number(item, "width_m", entry),
-            math.radians(_number(item, "yaw_deg", entry, 0.0)),
+            box.name if box.name is not None else f"obstacle{k}",
+            box.x_m,
+            box.y_m,
+            box.length_m,
+            box.width_m,
+            math.radians(box.yaw_deg),
         )
     if kind == "cylinder":
-        item = _check_keys(raw, {"type", "name", "x_m", "y_m", "radius_m"}, entry)
+        pole: CylinderEntry = validate(CylinderEntry, raw, where=where, at=at)
         return CylinderObstacle(
-            name,
-            _number(item, "x_m", entry),
-            _number(item, "y_m", entry),
-            _number(item, "radius_m", entry),
+            pole.name if pole.name is not None else f"obstacle{k}",
+            pole.x_m,
+            pole.y_m,
+            pole.radius_m,
         )
-    raise InputError(f"{entry}: 'type' must be 'box' or 'cylinder', got {kind!r}")
+    got = kind if isinstance(raw, Mapping) else raw
+    raise InputError(f"{where}: {at}: 'type' must be 'box' or 'cylinder', got {got!r}")
 
 
-def _section(data: Mapping[str, Any], key: str, cls: type, where: str) -> Any:
-    value = data.get(key)
-    if value is None:
-        return cls()
-    names = {f.name for f in fields(cls)}
-    item = _check_keys(value, names, f"{where}: {key}")
-    try:
-        return cls(**item)
-    except TypeError as error:
-        raise InputError(f"{where}: {key}: {error}") from error
-
-
-def _config(data: Mapping[str, Any], where: str) -> SimConfig:
-    noise_entry = data.get("noise", True)
-    if isinstance(noise_entry, bool):
-        noise = NoiseConfig(enabled=noise_entry)
+def _config(entry: SimScenarioFile, where: str) -> SimConfig:
+    noise = entry.noise
+    if isinstance(noise, bool):
+        noise_config = NoiseConfig(enabled=noise)
     else:
-        noise = _section(data, "noise", NoiseConfig, where)
-    rates = _section(data, "rates", RateConfig, where)
-    drive = _section(data, "drive", DriveConfig, where)
-    policy = data.get("collisions", "stop")
-    if policy not in ("stop", "continue"):
-        raise InputError(f"{where}: 'collisions' must be 'stop' or 'continue', got {policy!r}")
-    timeout = data.get("command_timeout_s", 0.3)
-    if timeout is not None:
-        timeout = _number(data, "command_timeout_s", where, 0.3)
+        noise_config = validate(NoiseConfig, noise, where=where, at="noise")
     return SimConfig(
-        rates=rates, drive=drive, noise=noise, command_timeout_s=timeout, on_collision=policy
+        rates=entry.rates,
+        drive=entry.drive,
+        noise=noise_config,
+        command_timeout_s=entry.command_timeout_s,
+        on_collision=entry.collisions,
     )
