@@ -68,7 +68,11 @@ def test_machines_and_subsets(tmp_path: Path) -> None:
             "nodes:\n  - {kind: controller, robot: amiro1, schemas: [fly]}\n",
             "unknown schema 'fly'",
         ),
-        ("robots: 0\nnodes:\n  - {kind: sim}\n", "robots must be a positive integer"),
+        ("robots: 0\nnodes:\n  - {kind: sim}\n", "'robots' must be an integer >= 1, got 0"),
+        # issue 12: booleans and strings are not numbers
+        ("speed: true\nnodes:\n  - {kind: sim}\n", "'speed' must be a number, got True"),
+        ("grace_s: soon\nnodes:\n  - {kind: sim}\n", "'grace_s' must be a number, got 'soon'"),
+        ("nodes:\n  - {kind: sim, robot: 3}\n", "node 1: 'robot' must be a string, got 3"),
         ("machines:\n  a: {hub: 'nowhere'}\nnodes:\n  - {kind: sim}\n", "tcp/HOST:PORT"),
         ("- just a list\n", "must be a mapping"),
     ],

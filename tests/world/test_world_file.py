@@ -85,7 +85,7 @@ def test_world_file_errors_name_the_problem(tmp_path: Path) -> None:
         load_world(_edit(write_world(tmp_path / "4"), map_resolution=0.001))
     with pytest.raises(InputError, match="off the map"):
         load_world(_edit(write_world(tmp_path / "5"), map_origin=[2.0, 0.0]))
-    with pytest.raises(InputError, match="resolution must be a positive number"):
+    with pytest.raises(InputError, match="'map.resolution' must be a positive number, got -1"):
         load_world(_edit(write_world(tmp_path / "6"), map_resolution=-1))
     with pytest.raises(InputError, match=r"duplicate tag id\(s\) \[1\]"):
         load_world(_edit(write_world(tmp_path / "7"), tags=[*TAGS, {"id": 1, "x": 1.0, "y": 1.0}]))

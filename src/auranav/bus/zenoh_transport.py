@@ -7,7 +7,10 @@ subscription, shared by all of them). A received sample is decoded with the
 :class:`~auranav.bus.codec.Codec` in zenoh's own thread and queued; :meth:`ZenohTransport.deliver`
 runs the callbacks in the calling (executor) thread, so component code never runs concurrently.
 A sample that fails to decode, or carries another type than a bus in this process declared for
-its topic, is dropped with one warning naming topic, sender and reason; nothing else happens.
+its topic, is dropped with a warning naming topic, sender and reason; nothing else happens. The
+warnings are rate-limited per topic (one per :data:`DROP_LOG_PERIOD_S`, the next one saying how
+many were dropped in between), so a foreign publisher flooding a topic with garbage cannot flood
+the log; ``dropped_count`` and ``dropped_by_topic`` count every drop.
 
 Own messages come back through zenoh like anybody's (zenoh delivers a session's publications to
 its own subscribers), so several buses may share one transport, exactly as on the in-process
@@ -34,8 +37,10 @@ Sketch::
 from __future__ import annotations
 
 import logging
+import math
 import os
 import threading
+import time
 from collections import deque
 from collections.abc import Callable
 from typing import Any
@@ -59,6 +64,10 @@ AliveCallback = Callable[[AliveEvent], None]
 
 _log = logging.getLogger(__name__)
 _UNKNOWN_SENDER = "an unknown sender"
+DROP_LOG_PERIOD_S = 10.0
+"""Least time between two warnings about dropped samples on one topic, in monotonic seconds."""
+_REASON_CHARS = 200
+"""Longest reason quoted in a drop warning."""
 
 
 class AliveWatch:
@@ -99,6 +108,8 @@ class ZenohTransport:
         default ``pid<pid>``.
     owns_session : bool
         Close the session in :meth:`close`.
+    monotonic : callable
+        The clock of the drop-warning rate limit (seconds; default ``time.monotonic``).
     """
 
     def __init__(
@@ -108,6 +119,7 @@ class ZenohTransport:
         *,
         sender: str | None = None,
         owns_session: bool = False,
+        monotonic: Callable[[], float] = time.monotonic,
     ) -> None:
         self.session = session
         self.codec = codec
@@ -131,6 +143,11 @@ class ZenohTransport:
         """Messages and liveliness events delivered so far."""
         self.dropped_count = 0
         """Received samples dropped (undecodable or of the wrong type)."""
+        self.dropped_by_topic: dict[str, int] = {}
+        """Dropped samples per topic."""
+        self._monotonic = monotonic
+        self._drop_lock = threading.Lock()
+        self._drop_log: dict[str, tuple[float, int]] = {}
 
     @classmethod
     def open(
@@ -499,8 +516,23 @@ class ZenohTransport:
         return None
 
     def _drop(self, topic: str, sender: str, reason: str) -> None:
-        self.dropped_count += 1
-        _log.warning("dropped a message on %s from %s: %s", topic, sender, reason)
+        """Count a dropped sample; warn at most once per :data:`DROP_LOG_PERIOD_S` per topic."""
+        now = self._monotonic()
+        with self._drop_lock:
+            self.dropped_count += 1
+            self.dropped_by_topic[topic] = self.dropped_by_topic.get(topic, 0) + 1
+            last, suppressed = self._drop_log.get(topic, (-math.inf, 0))
+            if now - last < DROP_LOG_PERIOD_S:
+                self._drop_log[topic] = (last, suppressed + 1)
+                return
+            self._drop_log[topic] = (now, 0)
+        text = reason if len(reason) <= _REASON_CHARS else reason[: _REASON_CHARS - 3] + "..."
+        more = (
+            f" ({suppressed} more dropped on this topic in the last {now - last:.0f} s)"
+            if suppressed
+            else ""
+        )
+        _log.warning("dropped a message on %s from %s: %s%s", topic, sender, text, more)
 
     def _enqueue(self, topic: str, item: Any) -> None:
         with self._condition:

@@ -35,28 +35,58 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from auranav.bus.zenoh_config import DEFAULT_HUB_ENDPOINT, ZenohSettings
-from auranav.errors import InputError
+from auranav.errors import InputError, UsageError
 from auranav.runtime.nodes import NODE_KINDS, NodeSpec
 from auranav.runtime.processes import check_niceness
+from auranav.validation import (
+    Count,
+    PositiveFloat,
+    PositiveInt,
+    Text,
+    config_model,
+    read_yaml,
+    validate,
+)
 
 DEFAULT_MACHINE = "local"
 """Name of the machine profile used when a file lists none."""
-_TOP_KEYS = {
-    "scenario",
-    "robots",
-    "seed",
-    "speed",
-    "data_dir",
-    "grace_s",
-    "nice",
-    "machines",
-    "nodes",
-}
-_NODE_KEYS = {"kind", "robot", "schemas", "machine", "name", "nice"}
-_MACHINE_KEYS = {"hub", "connect", "zenoh_config"}
+
+
+@config_model
+class MachineEntry:
+    """A ``machines`` entry of a launch file: where the hub listens, which hubs it links to."""
+
+    hub: Text = DEFAULT_HUB_ENDPOINT
+    connect: tuple[Text, ...] = ()
+    zenoh_config: Text | None = None
+
+
+@config_model
+class NodeEntry:
+    """A ``nodes`` entry of a launch file (``kind`` is checked against the node kinds)."""
+
+    kind: Text
+    robot: Text | None = None
+    schemas: Text | tuple[Text, ...] = ()
+    machine: Text | None = None
+    name: Text | None = None
+    nice: Any = None
+
+
+@config_model
+class LaunchFileEntry:
+    """A launch file as written (see the module docstring); entries are checked one by one."""
+
+    nodes: tuple[Any, ...]
+    scenario: Text = "default"
+    robots: PositiveInt | None = None
+    seed: Count | None = None
+    speed: PositiveFloat = 1.0
+    data_dir: Text = "data"
+    grace_s: PositiveFloat = 3.0
+    nice: Any = None
+    machines: dict[Text, Any] | None = None
 
 
 @dataclass(frozen=True)
@@ -135,18 +165,6 @@ class LaunchFile:
         return [spec for where, spec in self.nodes if where == machine]
 
 
-def _mapping(value: Any, where: str) -> dict[str, Any]:
-    if not isinstance(value, dict):
-        raise InputError(f"{where} must be a mapping, got {type(value).__name__}")
-    return value
-
-
-def _unknown(data: dict[str, Any], allowed: set[str], where: str) -> None:
-    extra = sorted(set(data) - allowed)
-    if extra:
-        raise InputError(f"{where}: unknown key {extra[0]!r}; keys: {', '.join(sorted(allowed))}")
-
-
 def _niceness(value: Any, where: str) -> int | None:
     return None if value is None else check_niceness(value, where)
 
@@ -170,79 +188,64 @@ def load_launch_file(path: Path) -> LaunchFile:
         Naming the file and the offending entry.
     """
     path = Path(path)
-    try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise InputError(f"cannot read launch file {path}: {exc.strerror}") from None
-    except yaml.YAMLError as exc:
-        raise InputError(f"{path} is not valid YAML: {exc}") from None
-    data = _mapping(data, str(path))
-    _unknown(data, _TOP_KEYS, str(path))
-    scenario = str(data.get("scenario", "default"))
+    where_file = str(path)
+    entry: LaunchFileEntry = validate(
+        LaunchFileEntry, read_yaml(path, "launch file"), where=where_file
+    )
+    scenario = entry.scenario
     base = path.parent
     if scenario.endswith((".yaml", ".yml")) and not Path(scenario).is_absolute():
         scenario = str(base / scenario)
-    robots = data.get("robots")
-    if robots is not None and (type(robots) is not int or robots < 1):
-        raise InputError(f"{path}: robots must be a positive integer, got {robots!r}")
-    seed = data.get("seed")
-    if seed is not None and (type(seed) is not int or seed < 0):
-        raise InputError(f"{path}: seed must be an integer >= 0, got {seed!r}")
-    speed = float(data.get("speed", 1.0))
-    grace_s = float(data.get("grace_s", 3.0))
+    robots, seed, speed, grace_s = entry.robots, entry.seed, entry.speed, entry.grace_s
     if not 0 < grace_s <= 60:
         raise InputError(f"{path}: grace_s must be in (0, 60], got {grace_s!r}")
-    nice = _niceness(data.get("nice"), f"{path}: nice")
-    data_dir = Path(str(data.get("data_dir", "data")))
+    nice = _niceness(entry.nice, f"{path}: nice")
+    data_dir = Path(entry.data_dir)
     if not data_dir.is_absolute():
         data_dir = base / data_dir
     machines: dict[str, MachineProfile] = {}
-    for name, entry in _mapping(data.get("machines") or {DEFAULT_MACHINE: {}}, "machines").items():
+    for name, raw in (entry.machines or {DEFAULT_MACHINE: {}}).items():
         where = f"{path}: machine {name!r}"
-        entry = _mapping(entry or {}, where)
-        _unknown(entry, _MACHINE_KEYS, where)
-        connect = entry.get("connect") or []
-        if not isinstance(connect, list):
-            raise InputError(f"{where}: connect must be a list of endpoints")
-        config = entry.get("zenoh_config")
+        machine_entry: MachineEntry = validate(MachineEntry, raw or {}, where=where)
+        config = machine_entry.zenoh_config
         try:
             settings = ZenohSettings(
-                hub=str(entry.get("hub", DEFAULT_HUB_ENDPOINT)),
+                hub=machine_entry.hub,
                 role="hub",
-                connect=tuple(str(c) for c in connect),
-                config_file=None if config is None else base / str(config),
+                connect=machine_entry.connect,
+                config_file=None if config is None else base / config,
             )
         except InputError as exc:
             raise InputError(f"{where}: {exc}") from None
-        machines[str(name)] = MachineProfile(str(name), settings)
-    items = data.get("nodes")
-    if not isinstance(items, list) or not items:
+        machines[name] = MachineProfile(name, settings)
+    items = entry.nodes
+    if not items:
         raise InputError(f"{path}: nodes must be a non-empty list")
     first = next(iter(machines))
     launch = LaunchFile(path, machines, grace_s=grace_s, nice=nice)
     robot_names: list[str] | None = None
-    for index, item in enumerate(items):
+    for index, raw_item in enumerate(items):
         where = f"{path}: node {index + 1}"
-        item = _mapping(item, where)
-        _unknown(item, _NODE_KEYS, where)
-        kind = item.get("kind")
+        item: NodeEntry = validate(NodeEntry, raw_item, where=where)
+        kind = item.kind
         if kind not in NODE_KINDS or kind == "hub":
             raise InputError(
                 f"{where}: kind must be one of sim, controller, planner, got {kind!r} "
                 "(the launcher is the hub)"
             )
-        machine = str(item.get("machine", first))
+        machine = item.machine if item.machine is not None else first
         if machine not in machines:
             raise InputError(f"{where}: unknown machine {machine!r}")
-        schemas = item.get("schemas") or []
-        if isinstance(schemas, str):
-            schemas = [schemas]
-        robot = item.get("robot")
-        targets: list[str | None] = [None if robot is None else str(robot)]
+        schemas = (item.schemas,) if isinstance(item.schemas, str) else item.schemas
+        robot = item.robot
+        targets: list[str | None] = [robot]
         if robot == "all":
             if robot_names is None:
                 probe = NodeSpec("sim", scenario=scenario, robots=robots, seed=seed)
-                robot_names = [r.name for r in probe.load_scenario().robots]
+                try:
+                    robot_names = [r.name for r in probe.load_scenario().robots]
+                except (InputError, UsageError) as exc:
+                    raise InputError(f"{path}: 'scenario': {exc}") from None
             targets = list(robot_names)
         for target in targets:
             try:
@@ -255,8 +258,8 @@ def load_launch_file(path: Path) -> LaunchFile:
                     schemas=tuple(str(s) for s in schemas),
                     speed=speed,
                     data_dir=data_dir,
-                    name=item.get("name") if len(targets) == 1 else None,
-                    nice=_niceness(item.get("nice", nice), f"{where}: nice"),
+                    name=item.name if len(targets) == 1 else None,
+                    nice=_niceness(item.nice if item.nice is not None else nice, f"{where}: nice"),
                 )
             except InputError as exc:
                 raise InputError(f"{where}: {exc}") from None

@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal, Protocol
 
-from auranav.errors import InputError
+from auranav.errors import InputError, UsageError
 from auranav.fields.grid_frame import GridFrame
 from auranav.sim.config import CollisionPolicy, DriveConfig, NoiseConfig, RateConfig, SimConfig
 from auranav.sim.obstacles import BoxObstacle, CylinderObstacle, Obstacle
@@ -321,7 +321,10 @@ def build_sim_scenario(
         raise InputError(f"{where}: 'world' must be a world name or a path, got {world_entry!r}")
     if base is not None and (base / world_entry).exists():
         world_entry = str(base / world_entry)
-    world = (loader or _default_loader)(world_entry)
+    try:
+        world = (loader or _default_loader)(world_entry)
+    except UsageError as error:  # an unknown world name is a bad file here, not a bad command
+        raise InputError(f"{where}: 'world': {error}") from None
     robots = _robots(entry.robots, world, where)
     obstacles = tuple(_obstacle(item, k, where) for k, item in enumerate(entry.obstacles))
     return SimScenario(world, robots, obstacles, _config(entry, where), entry.seed)

@@ -9,10 +9,9 @@ layouts shipped in :mod:`auranav.world.layouts` (``aal``, ``oval``). The map is 
 from __future__ import annotations
 
 import hashlib
-import math
 import os
 import re
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -24,10 +23,23 @@ import yaml
 from auranav.errors import InputError, UsageError
 from auranav.fields.grid_frame import GridFrame
 from auranav.types import BoolGrid, Image
+from auranav.validation import (
+    Count,
+    Number,
+    PositiveFloat,
+    Text,
+    config_model,
+    read_yaml,
+    validate,
+)
 from auranav.world.layout import Layout, parse_layout
 from auranav.world.render import layout_frame, render_layout
 
 Direction = Literal["ccw", "cw"]
+
+MAX_MAP_PIXELS = 64_000_000
+"""Largest map image read (8000 x 8000 px: 20 m x 20 m at 2.5 mm/px); checked on the header,
+before any pixel is decoded."""
 
 BUILTIN_WORLDS: tuple[str, ...] = ("aal", "oval")
 """Names of the worlds shipped with the package (``world/layouts/<name>.yaml``)."""
@@ -215,7 +227,13 @@ def read_map_image(path: Path) -> Image:
     if not path.is_file():
         raise InputError(f"map image {path} does not exist")
     try:
-        with PILImage.open(path) as img:
+        with PILImage.open(path) as img:  # reads the header only
+            width, height = img.size
+            if width * height > MAX_MAP_PIXELS:
+                raise InputError(
+                    f"map image {path} is {width}x{height} px, more than the "
+                    f"{MAX_MAP_PIXELS:,} px a map may have (is the file damaged?)"
+                )
             img.load()
             if img.mode in ("RGBA", "LA", "PA") or (img.mode == "P" and "transparency" in img.info):
                 rgba = img.convert("RGBA")
@@ -227,45 +245,58 @@ def read_map_image(path: Path) -> Image:
                 return np.clip(np.rint(raw / top * 255.0), 0, 255).astype(np.uint8)
             else:
                 gray = img.convert("L")
-    except (UnidentifiedImageError, OSError, ValueError) as error:
-        raise InputError(f"map image {path} cannot be read as an image: {error}") from None
+    except (UnidentifiedImageError, OSError, ValueError, PILImage.DecompressionBombError) as error:
+        first = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
+        raise InputError(f"map image {path} cannot be read as an image: {first}") from None
     out = np.asarray(gray, dtype=np.uint8)
     if out.ndim != 2 or out.size == 0:
         raise InputError(f"map image {path} is empty")
     return out
 
 
-def _tags(items: Any, where: str) -> list[Tag]:
-    if items is None:
-        return []
-    if not isinstance(items, Sequence) or isinstance(items, str):
-        raise InputError(f"{where}: tags must be a list of {{id, x, y[, station]}}, got {items!r}")
+@config_model
+class TagEntry:
+    """A ``tags`` entry of a world file: ``{id, x, y[, station]}`` (metres)."""
+
+    id: Count
+    x: Number
+    y: Number
+    station: Text | None = None
+
+
+@config_model
+class MapEntry:
+    """The ``map`` entry of a world file: a picture (``image``) or the scale of a layout."""
+
+    resolution: PositiveFloat
+    origin: tuple[Number, Number] = (0.0, 0.0)
+    image: Text | None = None
+
+
+@config_model
+class WorldFile:
+    """A world file as written (README, "World files"); ``layout`` is read by parse_layout."""
+
+    map: MapEntry
+    name: Text | None = None
+    layout: Any = None
+    direction: Text = "ccw"
+    tags: tuple[TagEntry, ...] = ()
+
+
+def _tags(items: Sequence[TagEntry], where: str) -> list[Tag]:
     out = []
-    for i, item in enumerate(items):
-        if not isinstance(item, Mapping) or not {"id", "x", "y"} <= item.keys():
-            raise InputError(f"{where}: tag {i} must have id, x and y, got {item!r}")
-        extra = item.keys() - {"id", "x", "y", "station"}
-        if extra:
-            raise InputError(f"{where}: tag {i} has unknown key(s) {', '.join(sorted(extra))}")
-        tag_id, x, y, station = item["id"], item["x"], item["y"], item.get("station")
-        if not isinstance(tag_id, int) or isinstance(tag_id, bool) or tag_id < 0:
-            raise InputError(f"{where}: tag {i} id must be a non-negative integer, got {tag_id!r}")
-        for value, axis in ((x, "x"), (y, "y")):
-            if (
-                not isinstance(value, int | float)
-                or isinstance(value, bool)
-                or not math.isfinite(value)
-            ):
-                raise InputError(
-                    f"{where}: tag {tag_id} {axis} must be a number of metres, got {value!r}"
-                )
-        if station is not None and (not isinstance(station, str) or not station.strip()):
+    for item in items:
+        station = item.station
+        if station is not None and not station.strip():
             raise InputError(
-                f"{where}: tag {tag_id} station must be a non-empty name, got {station!r}"
+                f"{where}: tag {item.id} station must be a non-empty name, got {station!r}"
             )
         if station is not None and re.fullmatch(r"\d+", station.strip()):
-            raise InputError(f"{where}: tag {tag_id} station name {station!r} must not be a number")
-        out.append(Tag(tag_id, float(x), float(y), station.strip() if station else None))
+            raise InputError(
+                f"{where}: tag {item.id} station name {station!r} must not be a number"
+            )
+        out.append(Tag(item.id, float(item.x), float(item.y), station.strip() if station else None))
     return out
 
 
@@ -288,58 +319,31 @@ def world_from_mapping(
     World
     """
     where = str(source) if source else "world"
-    if not isinstance(spec, Mapping):
-        raise InputError(f"{where}: a world file must be a YAML mapping, got {type(spec).__name__}")
-    extra = spec.keys() - {"name", "map", "layout", "direction", "tags"}
-    if extra:
-        raise InputError(f"{where}: unknown key(s) {', '.join(sorted(map(str, extra)))}")
-    name = str(spec.get("name") or (source.stem if source else "world"))
-    map_spec = spec.get("map")
-    if not isinstance(map_spec, Mapping):
-        raise InputError(f"{where}: needs a 'map' mapping with resolution and origin (and image)")
-    extra = map_spec.keys() - {"image", "resolution", "origin"}
-    if extra:
-        raise InputError(f"{where}: map has unknown key(s) {', '.join(sorted(map(str, extra)))}")
-    resolution = map_spec.get("resolution")
-    if (
-        not isinstance(resolution, int | float)
-        or isinstance(resolution, bool)
-        or not resolution > 0
-    ):
-        raise InputError(
-            f"{where}: map resolution must be a positive number of metres per pixel, "
-            f"got {resolution!r}"
-        )
-    origin = map_spec.get("origin", [0.0, 0.0])
-    if (
-        not isinstance(origin, Sequence)
-        or isinstance(origin, str)
-        or len(origin) != 2
-        or not all(isinstance(v, int | float) and math.isfinite(v) for v in origin)
-    ):
-        raise InputError(f"{where}: map origin must be [x, y] in metres, got {origin!r}")
-    origin_m = (float(origin[0]), float(origin[1]))
-    has_image, has_layout = "image" in map_spec, "layout" in spec
+    entry: WorldFile = validate(WorldFile, spec, where=where)
+    name = entry.name or (source.stem if source else "world")
+    map_spec = entry.map
+    resolution = map_spec.resolution
+    origin_m = (float(map_spec.origin[0]), float(map_spec.origin[1]))
+    has_image, has_layout = map_spec.image is not None, entry.layout is not None
     if has_image == has_layout:
         raise InputError(f"{where}: give exactly one of map.image (a picture) and layout (vectors)")
     layout = None
-    if has_image:
-        image_path = Path(str(map_spec["image"]))
+    if map_spec.image is not None:
+        image_path = Path(map_spec.image)
         if not image_path.is_absolute():
             image_path = (base_dir or Path.cwd()) / image_path
         image = read_map_image(image_path)
         frame = GridFrame(image.shape[0], image.shape[1], float(resolution), origin_m)
     else:
-        layout = parse_layout(spec["layout"], source=where)
+        layout = parse_layout(entry.layout, source=where)
         frame = layout_frame(layout, float(resolution), origin_m)
         image = render_layout(layout, frame)
-    direction = spec.get("direction", "ccw")
     return make_world(
         name,
         image,
         frame,
-        str(direction),
-        _tags(spec.get("tags"), where),
+        entry.direction,
+        _tags(entry.tags, where),
         source=source,
         layout=layout,
     )
@@ -366,13 +370,7 @@ def load_world(spec: str | os.PathLike[str]) -> World:
     """
     path = Path(spec)
     if path.is_file():
-        try:
-            data = yaml.safe_load(path.read_text(encoding="utf-8"))
-        except (yaml.YAMLError, UnicodeDecodeError) as error:
-            first = (
-                str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
-            )
-            raise InputError(f"{path}: not valid YAML ({first})") from None
+        data = read_yaml(path, "world file")
         return world_from_mapping(data, source=path, base_dir=path.parent)
     name = str(spec).strip().lower()
     if name in BUILTIN_WORLDS:
