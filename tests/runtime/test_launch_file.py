@@ -40,7 +40,7 @@ def test_machines_and_subsets(tmp_path: Path) -> None:
     path = _write(
         tmp_path,
         "scenario: default\nrobots: 2\nspeed: 2\n"
-        "machines:\n  pc: {hub: 'tcp/0.0.0.0:7600', connect: ['tcp/10.0.0.2:7600']}\n"
+        "machines:\n  pc: {hub: 'tcp/127.0.0.1:7600', connect: ['tcp/10.0.0.2:7600']}\n"
         "  bot: {}\n"
         "nodes:\n  - {kind: sim, machine: pc}\n"
         "  - {kind: controller, robot: amiro2, schemas: [move_robot], machine: bot}\n",
@@ -51,6 +51,12 @@ def test_machines_and_subsets(tmp_path: Path) -> None:
     assert bot.node_name == "amiro2_move_robot" and bot.speed == 2.0
     assert launch.machines["pc"].settings.connect == ("tcp/10.0.0.2:7600",)
     assert member_endpoint("tcp/0.0.0.0:7600") == "tcp/127.0.0.1:7600"
+    # issue 12: a profile listening beyond loopback without zenoh's TLS and auth is refused
+    open_hub = _write(
+        tmp_path, "machines:\n  pc: {hub: 'tcp/0.0.0.0:7600'}\nnodes:\n  - {kind: sim}\n"
+    )
+    with pytest.raises(InputError, match="machine 'pc': a hub listening beyond loopback"):
+        load_launch_file(open_hub)
     with pytest.raises(InputError, match="no machine 'x'"):
         launch.nodes_of("x")
 
@@ -111,3 +117,36 @@ def test_niced_commands_are_relative_to_our_own_niceness() -> None:
 def test_data_dir_can_be_replaced(tmp_path: Path) -> None:
     launch = load_launch_file(REALTIME_SCENARIO.parent / "fleet.yaml").with_data_dir(tmp_path)
     assert {spec.data_dir for _, spec in launch.nodes} == {tmp_path}
+
+
+def test_issue_12_a_guarded_machine_profile(tmp_path: Path) -> None:
+    from auranav.runtime.launch_file import node_login_env
+
+    for name in ("hub.pem", "hub.key", "ca.pem"):
+        (tmp_path / name).write_text("placeholder (parsing only checks that the files exist)")
+    users = ["sim", "planner", "amiro1_controller", "amiro2_controller"]
+    (tmp_path / "users.txt").write_text("".join(f"{u}:pw-{u}\n" for u in users))
+    text = (
+        "scenario: default\nrobots: 2\n"
+        "machines:\n  lab:\n    hub: 'tls/0.0.0.0:7600'\n    security:\n"
+        "      {certificate: hub.pem, private_key: hub.key, root_ca: ca.pem,\n"
+        "       credentials: users.txt}\n"
+        "nodes:\n  - {kind: sim}\n  - {kind: planner}\n"
+        "  - {kind: controller, robot: amiro1, name: amiro1_controller}\n"
+        "  - {kind: controller, robot: amiro2, name: amiro2_controller}\n"
+    )
+    launch = load_launch_file(_write(tmp_path, text))
+    security = launch.machines["lab"].settings.security
+    assert security is not None
+    assert security.publishers["amiro1/cmd_vel"] == ("amiro1_controller",)
+    assert security.publishers["*/odom"] == ("sim",)
+    env = node_login_env(launch.machines["lab"].settings, "amiro2_controller")
+    assert env["AURANAV_ZENOH_USER"] == "amiro2_controller"
+    assert env["AURANAV_ZENOH_PASSWORD"] == "pw-amiro2_controller"
+    (tmp_path / "users.txt").write_text("sim:x\n")
+    with pytest.raises(InputError, match=r"nodes \['planner', .*\] have no user:password line"):
+        load_launch_file(_write(tmp_path, text))
+    with pytest.raises(InputError, match="needs zenoh's TLS"):
+        load_launch_file(
+            _write(tmp_path, text.split("    security:")[0] + text.split("users.txt}\n")[1])
+        )

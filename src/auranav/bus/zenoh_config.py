@@ -25,12 +25,19 @@ import json
 import os
 import socket
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Literal
 
 import zenoh
 
+from auranav.bus.zenoh_security import (
+    HubSecurity,
+    MemberLogin,
+    apply_hub_security,
+    apply_member_login,
+    is_loopback_endpoint,
+)
 from auranav.errors import InputError
 
 DEFAULT_HUB_ENDPOINT = "tcp/127.0.0.1:7477"
@@ -41,6 +48,12 @@ ENV_CONFIG = "AURANAV_ZENOH_CONFIG"
 """Environment variable naming a zenoh JSON5 configuration file."""
 ENV_HUB = "AURANAV_ZENOH_HUB"
 """Environment variable overriding the hub endpoint."""
+ENV_USER = "AURANAV_ZENOH_USER"
+"""Environment variable: the user a member logs in to a guarded hub with."""
+ENV_PASSWORD = "AURANAV_ZENOH_PASSWORD"
+"""Environment variable: that user's password."""
+ENV_ROOT_CA = "AURANAV_ZENOH_ROOT_CA"
+"""Environment variable: the CA certificate (PEM) of the guarded hub's certificate."""
 
 Role = Literal["hub", "member"]
 """``hub``: a zenoh router listening on the hub endpoint; ``member``: a client of it."""
@@ -62,6 +75,11 @@ class ZenohSettings:
         A zenoh JSON5 configuration file; when set, it alone configures the session.
     lease_s : float
         Link lease in seconds (loopback mode only).
+    security : HubSecurity or None
+        A hub's TLS, credentials and access rules; required for a hub that listens beyond
+        loopback (:mod:`auranav.bus.zenoh_security`).
+    login : MemberLogin or None
+        A member's login to a guarded hub.
     """
 
     hub: str = DEFAULT_HUB_ENDPOINT
@@ -69,6 +87,8 @@ class ZenohSettings:
     connect: tuple[str, ...] = field(default=())
     config_file: Path | None = None
     lease_s: float = DEFAULT_LEASE_S
+    security: HubSecurity | None = None
+    login: MemberLogin | None = None
 
     def __post_init__(self) -> None:
         for endpoint in (self.hub, *self.connect):
@@ -77,6 +97,17 @@ class ZenohSettings:
             raise InputError(f"zenoh role must be hub or member, got {self.role!r}")
         if not 0.1 <= self.lease_s <= 60.0:
             raise InputError(f"zenoh lease_s must be in [0.1, 60] s, got {self.lease_s!r}")
+        if self.role == "hub" and self.config_file is None:
+            if self.security is None and not is_loopback_endpoint(self.hub):
+                raise InputError(
+                    f"a hub listening beyond loopback ({self.hub}) needs zenoh's TLS and "
+                    "authentication: give its machine profile a 'security' section "
+                    "(README, 'A guarded hub')"
+                )
+            if self.security is not None and not self.hub.startswith("tls/"):
+                raise InputError(
+                    f"a guarded hub listens on a tls/HOST:PORT endpoint, got {self.hub!r}"
+                )
 
     @classmethod
     def from_env(
@@ -99,7 +130,16 @@ class ZenohSettings:
         env = os.environ if environ is None else environ
         config = env.get(ENV_CONFIG) or None
         hub = env.get(ENV_HUB) or DEFAULT_HUB_ENDPOINT
-        return cls(hub=hub, role=role, config_file=None if config is None else Path(config))
+        login = None
+        if env.get(ENV_USER):
+            login = MemberLogin(
+                root_ca=Path(env.get(ENV_ROOT_CA, "")),
+                user=env[ENV_USER],
+                password=env.get(ENV_PASSWORD, ""),
+            )
+        return cls(
+            hub=hub, role=role, config_file=None if config is None else Path(config), login=login
+        )
 
     def with_role(self, role: Role) -> ZenohSettings:
         """Return a copy with another role.
@@ -114,7 +154,7 @@ class ZenohSettings:
         ZenohSettings
             The copy.
         """
-        return ZenohSettings(self.hub, role, self.connect, self.config_file, self.lease_s)
+        return replace(self, role=role)
 
 
 def _check_endpoint(endpoint: str) -> None:
@@ -195,6 +235,8 @@ def open_session(settings: ZenohSettings) -> tuple[zenoh.Session, str]:
             mode="router",
             lease_s=settings.lease_s,
         )
+        if settings.security is not None:
+            apply_hub_security(config, settings.security)
         return _open(config, f"the zenoh hub on {settings.hub}"), "hub"
     config = loopback_config(
         listen=[],
@@ -202,12 +244,21 @@ def open_session(settings: ZenohSettings) -> tuple[zenoh.Session, str]:
         mode="client",
         lease_s=settings.lease_s,
     )
+    if settings.login is not None:
+        apply_member_login(config, settings.login)
     try:
         return zenoh.open(config), "member"
     except zenoh.ZError:
+        guarded = settings.login is not None or settings.hub.startswith("tls/")
+        refused = (
+            " or it refused this login (check $AURANAV_ZENOH_USER, $AURANAV_ZENOH_PASSWORD, "
+            "$AURANAV_ZENOH_ROOT_CA)"
+            if guarded
+            else ""
+        )
         raise InputError(
-            f"no auranav hub at {settings.hub}: start one with 'auranav launch FILE' or "
-            "'auranav node hub' (or pass --hub / set $AURANAV_ZENOH_HUB)"
+            f"no auranav hub at {settings.hub}{refused}: start one with 'auranav launch FILE' "
+            "or 'auranav node hub' (or pass --hub / set $AURANAV_ZENOH_HUB)"
         ) from None
 
 

@@ -35,7 +35,14 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from auranav.bus.zenoh_config import DEFAULT_HUB_ENDPOINT, ZenohSettings
+from auranav.bus.zenoh_config import (
+    DEFAULT_HUB_ENDPOINT,
+    ENV_PASSWORD,
+    ENV_ROOT_CA,
+    ENV_USER,
+    ZenohSettings,
+)
+from auranav.bus.zenoh_security import HubSecurity, fleet_publishers, read_credentials
 from auranav.errors import InputError, UsageError
 from auranav.runtime.nodes import NODE_KINDS, NodeSpec
 from auranav.runtime.processes import check_niceness
@@ -54,12 +61,29 @@ DEFAULT_MACHINE = "local"
 
 
 @config_model
+class SecurityEntry:
+    """A machine profile's ``security``: TLS files, the credentials, optional publishing rights.
+
+    Paths are relative to the launch file. Without ``publishers`` the fleet's default applies
+    (:func:`~auranav.bus.zenoh_security.fleet_publishers`): a robot's controller nodes (their
+    node names are their users) alone publish its ``cmd_vel``, the sim node its sensors.
+    """
+
+    certificate: Text
+    private_key: Text
+    root_ca: Text
+    credentials: Text
+    publishers: dict[Text, tuple[Text, ...]] | None = None
+
+
+@config_model
 class MachineEntry:
     """A ``machines`` entry of a launch file: where the hub listens, which hubs it links to."""
 
     hub: Text = DEFAULT_HUB_ENDPOINT
     connect: tuple[Text, ...] = ()
     zenoh_config: Text | None = None
+    security: SecurityEntry | None = None
 
 
 @config_model
@@ -204,10 +228,14 @@ def load_launch_file(path: Path) -> LaunchFile:
     if not data_dir.is_absolute():
         data_dir = base / data_dir
     machines: dict[str, MachineProfile] = {}
+    guarded: dict[str, MachineEntry] = {}
     for name, raw in (entry.machines or {DEFAULT_MACHINE: {}}).items():
         where = f"{path}: machine {name!r}"
         machine_entry: MachineEntry = validate(MachineEntry, raw or {}, where=where)
         config = machine_entry.zenoh_config
+        if machine_entry.security is not None:
+            guarded[name] = machine_entry
+            continue  # settled once the nodes (the users) are known
         try:
             settings = ZenohSettings(
                 hub=machine_entry.hub,
@@ -221,7 +249,8 @@ def load_launch_file(path: Path) -> LaunchFile:
     items = entry.nodes
     if not items:
         raise InputError(f"{path}: nodes must be a non-empty list")
-    first = next(iter(machines))
+    machine_names = list(entry.machines or {DEFAULT_MACHINE: {}})
+    first = machine_names[0]
     launch = LaunchFile(path, machines, grace_s=grace_s, nice=nice)
     robot_names: list[str] | None = None
     for index, raw_item in enumerate(items):
@@ -234,7 +263,7 @@ def load_launch_file(path: Path) -> LaunchFile:
                 "(the launcher is the hub)"
             )
         machine = item.machine if item.machine is not None else first
-        if machine not in machines:
+        if machine not in machine_names:
             raise InputError(f"{where}: unknown machine {machine!r}")
         schemas = (item.schemas,) if isinstance(item.schemas, str) else item.schemas
         robot = item.robot
@@ -268,4 +297,69 @@ def load_launch_file(path: Path) -> LaunchFile:
     duplicate = next((n for n in names if names.count(n) > 1), None)
     if duplicate is not None:
         raise InputError(f"{path}: two nodes are named {duplicate!r} (give one a name:)")
+    for name, machine_entry in guarded.items():
+        where = f"{path}: machine {name!r}"
+        try:
+            settings = ZenohSettings(
+                hub=machine_entry.hub,
+                role="hub",
+                connect=machine_entry.connect,
+                security=_hub_security(machine_entry, launch.nodes, base),
+            )
+        except InputError as exc:
+            raise InputError(f"{where}: {exc}") from None
+        machines[name] = MachineProfile(name, settings)
+    ordered = {name: machines[name] for name in machine_names}  # file order
+    machines.clear()
+    machines.update(ordered)
     return launch
+
+
+def _hub_security(
+    machine: MachineEntry, nodes: list[tuple[str, NodeSpec]], base: Path
+) -> HubSecurity:
+    """Return the guard of a machine profile; every node of the fleet must have a login."""
+    entry = machine.security
+    assert entry is not None
+    credentials = base / entry.credentials
+    users = read_credentials(credentials)
+    missing = [spec.node_name for _, spec in nodes if spec.node_name not in users]
+    if missing:
+        raise InputError(f"security: nodes {missing} have no user:password line in {credentials}")
+    publishers = entry.publishers
+    if publishers is None:
+        controllers: dict[str, list[str]] = {}
+        for _, spec in nodes:
+            if spec.kind == "controller" and spec.robot is not None:
+                controllers.setdefault(spec.robot, []).append(spec.node_name)
+        simulator = [spec.node_name for _, spec in nodes if spec.kind == "sim"]
+        publishers = fleet_publishers(sorted(controllers), controllers, simulator)
+    return HubSecurity(
+        certificate=base / entry.certificate,
+        private_key=base / entry.private_key,
+        root_ca=base / entry.root_ca,
+        credentials=credentials,
+        publishers=publishers,
+    )
+
+
+def node_login_env(settings: ZenohSettings, node_name: str) -> dict[str, str]:
+    """Return the environment a node of a guarded hub logs in with ({} for an open hub).
+
+    Parameters
+    ----------
+    settings : ZenohSettings
+        The machine's hub settings.
+    node_name : str
+        The node (its user name).
+
+    Returns
+    -------
+    dict of str to str
+        ``$AURANAV_ZENOH_USER``, ``$AURANAV_ZENOH_PASSWORD``, ``$AURANAV_ZENOH_ROOT_CA``.
+    """
+    security = settings.security
+    if security is None:
+        return {}
+    password = read_credentials(security.credentials)[node_name]
+    return {ENV_USER: node_name, ENV_PASSWORD: password, ENV_ROOT_CA: str(security.root_ca)}

@@ -23,7 +23,7 @@ from types import FrameType
 from auranav.bus.codec import Codec
 from auranav.bus.zenoh_liveliness import AliveEvent
 from auranav.bus.zenoh_transport import ZenohTransport
-from auranav.runtime.launch_file import LaunchFile
+from auranav.runtime.launch_file import LaunchFile, node_login_env
 from auranav.runtime.nodes import NodeSpec
 from auranav.runtime.processes import (
     ManagedProcess,
@@ -154,6 +154,7 @@ class Launcher:
                     log_path=self.log_dir / f"{spec.node_name}.log",
                     on_line=self._echo(spec.node_name) if self.echo else None,
                     nice=spec.nice,
+                    env=node_login_env(settings, spec.node_name),
                 )
                 self.children.append(child)
                 child.start()
