@@ -7,7 +7,8 @@ import pytest
 from auranav.planning.aal_plan import AalPlan
 from auranav.planning.diagram import plan_diagram, transitions
 from auranav.planning.path_sequencer import PathSequencer, PlanningError
-from auranav.services.beacon import Beacon, Waypoint
+from auranav.services.beacon import Beacon
+from auranav.services.beacon_messages import Waypoint
 from auranav.services.topology import TagRole
 
 

@@ -25,7 +25,7 @@ from auranav.schemas.controller import SchemaController
 from auranav.schemas.ids import SchemaId
 from auranav.schemas.messages import LegGoal, SchemaFeedback, SchemaResult
 from auranav.schemas.status import Status
-from auranav.services.beacon import Waypoint
+from auranav.services.beacon_messages import Waypoint
 
 ROBOT = "amiro1"
 RING_YAW_DEG = (157.5, 112.5, 67.5, 22.5, -22.5, -67.5, -112.5, -157.5)

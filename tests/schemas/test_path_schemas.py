@@ -12,7 +12,7 @@ from auranav.schemas.move_to_target import MoveToTarget
 from auranav.schemas.path_curvature import PathCurvature, path_curvature_topic
 from auranav.schemas.status import Status
 from auranav.schemas.stay_on_path import StayOnPath
-from auranav.services.beacon import Waypoint
+from auranav.services.beacon_messages import Waypoint
 
 ROBOT = "amiro1"
 WHITE = (35000, 35000, 35000, 35000)

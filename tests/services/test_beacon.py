@@ -1,7 +1,8 @@
 import pytest
 
 from auranav.errors import InputError
-from auranav.services.beacon import Beacon, UnknownTag, Waypoint
+from auranav.services.beacon import Beacon, UnknownTag
+from auranav.services.beacon_messages import Waypoint
 from auranav.services.topology import SimpleLeg, TableTopology, TagInfo, TagRole
 
 # A drawn two-station world: stations 1000 and 2000 on spurs below a loop, forks 1001/1002 and

@@ -5,7 +5,7 @@ from auranav.bus.inprocess import InProcessTransport
 from auranav.bus.registry import bus_registry
 from auranav.schemas.messages import SCHEMA_MESSAGE_TYPES, LegGoal, SchemaFeedback, SchemaResult
 from auranav.schemas.path_curvature import PathCurvature
-from auranav.services.beacon import (
+from auranav.services.beacon_messages import (
     BEACON_MESSAGE_TYPES,
     LegAnswer,
     LegQuery,

@@ -56,7 +56,7 @@ from auranav.planning.progress import Progress, ProgressMonitor
 from auranav.planning.schema_group import Handle, SchemaGroupClient
 from auranav.schemas.ids import SchemaId
 from auranav.schemas.messages import LegGoal, SchemaResult
-from auranav.services.beacon import Waypoint
+from auranav.services.beacon_messages import Waypoint
 
 _log = logging.getLogger(__name__)
 

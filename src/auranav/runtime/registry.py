@@ -5,7 +5,7 @@ from __future__ import annotations
 from auranav.bus.registry import MessageRegistry, bus_registry
 from auranav.planning.messages import PLANNING_MESSAGE_TYPES
 from auranav.schemas.messages import SCHEMA_MESSAGE_TYPES
-from auranav.services.beacon import BEACON_MESSAGE_TYPES
+from auranav.services.beacon_messages import BEACON_MESSAGE_TYPES
 from auranav.services.field_server import FIELD_MESSAGE_TYPES
 
 

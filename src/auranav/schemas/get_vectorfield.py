@@ -11,7 +11,7 @@ from __future__ import annotations
 from auranav.bus.bus import Bus
 from auranav.bus.future import Future
 from auranav.schemas.messages import LegGoal
-from auranav.services.beacon import BEACON_LEG, LegAnswer, LegQuery
+from auranav.services.beacon_messages import BEACON_LEG, LegAnswer, LegQuery
 from auranav.services.field_server import FieldSource, LegFields
 
 

@@ -7,7 +7,7 @@ from typing import ClassVar
 
 from auranav.bus.messages import Message
 from auranav.schemas.path_curvature import PathCurvature
-from auranav.services.beacon import Waypoint
+from auranav.services.beacon_messages import Waypoint
 
 
 @dataclass(frozen=True, slots=True)

@@ -14,7 +14,12 @@ from auranav.schemas.messages import LegGoal, SchemaResult
 from auranav.schemas.path_curvature import PathCurvature, along_curvature, path_curvature_topic
 from auranav.schemas.perception import get_floor_values, get_rfid
 from auranav.schemas.status import Status
-from auranav.services.beacon import BEACON_WAYPOINT, Waypoint, WaypointAnswer, WaypointQuery
+from auranav.services.beacon_messages import (
+    BEACON_WAYPOINT,
+    Waypoint,
+    WaypointAnswer,
+    WaypointQuery,
+)
 
 WHEEL_FLOOR_SENSORS = (1, 2)
 """WHEEL_RIGHT and WHEEL_LEFT: both must see the station's crossbar."""

@@ -1,7 +1,8 @@
 """The beacon: topology questions answered from the route graph (the thesis's beacon_node).
 
-Three questions, each a pure method of :class:`Beacon` and a bus service of
-:class:`BeaconServer`:
+Three questions, each a pure method of :class:`Beacon` and a bus service served by
+:func:`serve_beacon` (requests, answers and service names in
+:mod:`auranav.services.beacon_messages`):
 
 - ``identify``: what is tag ``t`` (station, fork, line; which station)?
 - ``leg``: on the route ``initial -> target``, having last passed waypoint ``last`` (None at the
@@ -16,27 +17,26 @@ Unknown tags and routes are errors (the service reports them to the caller), nev
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from enum import Enum
-from typing import TYPE_CHECKING, Any, ClassVar
+from typing import TYPE_CHECKING, Any
 
 from auranav.bus.bus import Bus
-from auranav.bus.messages import Message
 from auranav.errors import InputError
-from auranav.services.topology import LegView, TagInfo, TagRole, Topology
+from auranav.services.beacon_messages import (
+    BEACON_IDENTIFY,
+    BEACON_LEG,
+    BEACON_WAYPOINT,
+    LegAnswer,
+    LegQuery,
+    TagAnswer,
+    TagQuery,
+    Waypoint,
+    WaypointAnswer,
+    WaypointQuery,
+)
+from auranav.services.topology import LegView, TagInfo, Topology
 
 if TYPE_CHECKING:
     from auranav.bus.services import ServiceServer
-
-
-class Waypoint(Enum):
-    """The beacon's answer to a tag read on a leg."""
-
-    START = "start"
-    ASCEND = "ascend"
-    DESCEND = "descend"
-    TRANSIT = "transit"
-    STOP = "stop"
 
 
 class UnknownTag(InputError):
@@ -51,88 +51,6 @@ class UnknownTag(InputError):
     def __init__(self, tag_id: int) -> None:
         self.tag_id = tag_id
         super().__init__(f"unknown RFID tag {tag_id}")
-
-
-# --- messages -----------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True, slots=True)
-class TagQuery(Message):
-    """Request of ``identify``: the tag asked about."""
-
-    TYPE_NAME: ClassVar[str] = "beacon.TagQuery"
-    tag_id: int
-
-
-@dataclass(frozen=True, slots=True)
-class TagAnswer(Message):
-    """Reply of ``identify``: the tag's role and station ("" if none)."""
-
-    TYPE_NAME: ClassVar[str] = "beacon.TagAnswer"
-    tag_id: int
-    role: TagRole
-    station: str
-
-
-@dataclass(frozen=True, slots=True)
-class LegQuery(Message):
-    """Request of ``leg``: route ends and the last waypoint passed (None at the start)."""
-
-    TYPE_NAME: ClassVar[str] = "beacon.LegQuery"
-    initial_tag: int
-    target_tag: int
-    last_tag: int | None
-
-
-@dataclass(frozen=True, slots=True)
-class LegAnswer(Message):
-    """Reply of ``leg``: the leg driven now, its key and its position in the route."""
-
-    TYPE_NAME: ClassVar[str] = "beacon.LegAnswer"
-    leg_key: str
-    kind: str
-    start_tag: int
-    end_tag: int
-    index: int
-    count: int
-
-    @property
-    def last(self) -> bool:
-        """True for the final leg of the route (its end is the target)."""
-        return self.index == self.count - 1
-
-
-@dataclass(frozen=True, slots=True)
-class WaypointQuery(Message):
-    """Request of ``waypoint``: route ends, last waypoint passed and the tag just read."""
-
-    TYPE_NAME: ClassVar[str] = "beacon.WaypointQuery"
-    initial_tag: int
-    target_tag: int
-    last_tag: int | None
-    tag_id: int
-
-
-@dataclass(frozen=True, slots=True)
-class WaypointAnswer(Message):
-    """Reply of ``waypoint``: what the tag means, and the leg to load next if one was reached."""
-
-    TYPE_NAME: ClassVar[str] = "beacon.WaypointAnswer"
-    tag_id: int
-    event: Waypoint
-    reached: bool
-    next_leg_key: str | None
-
-
-BEACON_MESSAGE_TYPES: tuple[type[Message], ...] = (
-    TagQuery,
-    TagAnswer,
-    LegQuery,
-    LegAnswer,
-    WaypointQuery,
-    WaypointAnswer,
-)
-"""Message types of the beacon's services (extend the bus registry with these)."""
 
 
 # --- the answers ----------------------------------------------------------------------------------
@@ -252,13 +170,6 @@ class Beacon:
 
 
 # --- the bus services -------------------------------------------------------------------------
-
-BEACON_IDENTIFY = "/beacon/identify"
-"""Service: TagQuery -> TagAnswer."""
-BEACON_LEG = "/beacon/leg"
-"""Service: LegQuery -> LegAnswer."""
-BEACON_WAYPOINT = "/beacon/waypoint"
-"""Service: WaypointQuery -> WaypointAnswer."""
 
 
 def serve_beacon(bus: Bus, beacon: Beacon) -> list[ServiceServer[Any, Any]]:
