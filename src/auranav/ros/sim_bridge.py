@@ -1,0 +1,150 @@
+"""Mode ``sim``: auranav's (simulated) robots appear in ROS as the AMiRo's driver presents them.
+
+Per robot ``R``: the bus's ``/R/odom``, ``/R/pose``, ``/R/proximity_ring/values``,
+``/R/proximity_floor/values``, ``/R/rfid_tag_list`` and ``/R/plan_state`` are published in ROS
+(types and conversions in :mod:`auranav.ros.mapping`; odometry also as the tf
+``R/odom -> R/base_link``); a ``geometry_msgs/Twist`` on ROS's ``/R/cmd_vel`` becomes a
+:class:`~auranav.bus.messages.DriveCommand` on the bus; every motor schema is an actionlib server
+``/R/call_<schema>`` (:mod:`auranav.ros.schema_actions`); the mission planner's services are ROS
+services (:mod:`auranav.ros.mission_services`). ``/clock`` carries the bus clock, so ROS nodes
+with ``use_sim_time`` see the fleet's time.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+from auranav.bus import topics
+from auranav.bus.bus import Bus, Publisher
+from auranav.bus.executor import Executor
+from auranav.bus.messages import (
+    DriveCommand,
+    FloorValues,
+    Odometry,
+    PoseFix,
+    RfidReading,
+    RingValues,
+)
+from auranav.planning.messages import PlanState, plan_state_topic
+from auranav.ros.inbox import Inbox
+from auranav.ros.mapping import RosMapping
+from auranav.ros.mission_services import MissionServices
+from auranav.ros.schema_actions import SchemaActionServer
+from auranav.schemas.ids import SchemaId
+
+CLOCK_HZ = 100.0
+"""Rate of ``/clock`` in bus time (rates measured against it are good to 1 %)."""
+INBOX_HZ = 200.0
+"""Rate at which ROS input is handed to the bus (bus time)."""
+QUEUE_SIZE = 10
+"""rospy publisher queue size."""
+
+
+class SimBridge:
+    """Publish simulated robots in ROS and take their commands, goals and orders from ROS.
+
+    Parameters
+    ----------
+    bus : Bus
+        The fleet's bus.
+    robots : sequence of str
+        The robots to bridge.
+    mapping : RosMapping
+        Message conversion (its time map: bus time = ROS time).
+    rospy, actionlib : module
+        ROS's client library and actionlib (``rospy.init_node`` already called).
+    mission : bool
+        Also serve the mission planner's services.
+    """
+
+    def __init__(
+        self,
+        bus: Bus,
+        robots: Sequence[str],
+        mapping: RosMapping,
+        rospy: Any,
+        actionlib: Any,
+        *,
+        mission: bool = True,
+    ) -> None:
+        self.bus = bus
+        self.robots = tuple(robots)
+        self.mapping = mapping
+        self.rospy = rospy
+        self.actionlib = actionlib
+        self.inbox = Inbox()
+        ros = mapping.ros
+        self._clock = rospy.Publisher("/clock", ros.rosgraph_msgs.Clock, queue_size=QUEUE_SIZE)
+        self._tf = rospy.Publisher("/tf", ros.tf2_msgs.TFMessage, queue_size=100)
+        self._commands: dict[str, Publisher[DriveCommand]] = {}
+        self.actions: list[SchemaActionServer] = []
+        self._ros_subscribers: list[Any] = []
+        for robot in self.robots:
+            self._bridge_robot(robot)
+        self.mission = MissionServices(bus, self.inbox, mapping, rospy) if mission else None
+
+    def _publisher(self, name: str, ros_type: Any) -> Any:
+        return self.rospy.Publisher(name, ros_type, queue_size=QUEUE_SIZE)
+
+    def _bridge_robot(self, robot: str) -> None:
+        bus, m, ros = self.bus, self.mapping, self.mapping.ros
+        odom = self._publisher(topics.odom(robot), ros.nav_msgs.Odometry)
+        tf = self._tf
+
+        def on_odom(message: Odometry) -> None:
+            odom.publish(m.odometry(robot, message))
+            tf.publish(m.odom_transform(robot, message))
+
+        bus.subscribe(topics.odom(robot), Odometry, on_odom)
+        pose = self._publisher(topics.pose(robot), ros.geometry_msgs.PoseStamped)
+        bus.subscribe(topics.pose(robot), PoseFix, lambda f: pose.publish(m.pose_stamped(f)))
+        ring = self._publisher(topics.proximity_ring(robot), ros.std_msgs.UInt16MultiArray)
+        bus.subscribe(
+            topics.proximity_ring(robot), RingValues, lambda r: ring.publish(m.ring_array(r))
+        )
+        floor = self._publisher(topics.proximity_floor(robot), ros.std_msgs.UInt16MultiArray)
+        bus.subscribe(
+            topics.proximity_floor(robot), FloorValues, lambda f: floor.publish(m.floor_array(f))
+        )
+        rfid = self._publisher(topics.rfid_tag_list(robot), ros.std_msgs.UInt32MultiArray)
+        bus.subscribe(
+            topics.rfid_tag_list(robot), RfidReading, lambda r: rfid.publish(m.rfid_array(r))
+        )
+        plan = self._publisher(plan_state_topic(robot), ros.auranav_msgs.PlanState)
+        bus.subscribe(plan_state_topic(robot), PlanState, lambda s: plan.publish(m.plan_state(s)))
+        command = bus.publisher(topics.cmd_vel(robot), DriveCommand)
+        self._commands[robot] = command
+
+        def on_twist(twist: Any) -> None:
+            self.inbox.put(lambda: command.publish(m.drive_command(twist, self.bus.clock.now_s())))
+
+        self._ros_subscribers.append(
+            self.rospy.Subscriber(topics.cmd_vel(robot), ros.geometry_msgs.Twist, on_twist)
+        )
+        for schema in SchemaId:
+            self.actions.append(
+                SchemaActionServer(bus, self.inbox, m, self.actionlib, robot, schema)
+            )
+
+    def publish_clock(self) -> None:
+        """Publish the bus time on ``/clock``."""
+        self._clock.publish(self.mapping.clock(self.bus.clock.now_s()))
+
+    def add_to(self, executor: Executor) -> None:
+        """Schedule the inbox and ``/clock`` on the fleet's executor.
+
+        Parameters
+        ----------
+        executor : Executor
+            The executor of the fleet's bus.
+        """
+        executor.add(self.inbox.drain, rate_hz=INBOX_HZ, name="ros-inbox")
+        executor.add(self.publish_clock, rate_hz=CLOCK_HZ, name="ros-clock")
+
+    def close(self) -> None:
+        """Stop the ROS side (subscribers, services)."""
+        for subscriber in self._ros_subscribers:
+            subscriber.unregister()
+        if self.mission is not None:
+            self.mission.close()

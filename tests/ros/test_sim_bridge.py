@@ -1,0 +1,109 @@
+"""Mode sim: the simulated fleet in ROS, checked with rostopic and plain rospy nodes.
+
+A roscore of the test's own on a free loopback port, ``auranav ros bridge`` with an in-process
+fleet paced at 2x the wall clock, and rospy nodes under Debian's Python. Rates are counted on
+ROS time, which is the fleet's ``/clock``: they do not depend on how loaded the machine is.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import subprocess
+from pathlib import Path
+
+import pytest
+from ros_harness import RosMaster, bridge_process, json_line, requires_ros, ros_node
+
+from auranav.sim.config import SimConfig
+
+pytestmark = [pytest.mark.slow, requires_ros]
+
+ROBOT = "amiro1"
+TOPIC_TYPES = {
+    f"/{ROBOT}/cmd_vel": "geometry_msgs/Twist",
+    f"/{ROBOT}/odom": "nav_msgs/Odometry",
+    f"/{ROBOT}/pose": "geometry_msgs/PoseStamped",
+    f"/{ROBOT}/proximity_ring/values": "std_msgs/UInt16MultiArray",
+    f"/{ROBOT}/proximity_floor/values": "std_msgs/UInt16MultiArray",
+    f"/{ROBOT}/rfid_tag_list": "std_msgs/UInt32MultiArray",
+    f"/{ROBOT}/plan_state": "auranav_msgs/PlanState",
+    f"/{ROBOT}/call_move_to_target/goal": "auranav_msgs/LegSchemaActionGoal",
+    f"/{ROBOT}/call_move_robot/goal": "auranav_msgs/SchemaActionGoal",
+    "/clock": "rosgraph_msgs/Clock",
+    "/tf": "tf2_msgs/TFMessage",
+}
+
+
+def rostopic(master: RosMaster, *args: str) -> str:
+    done = subprocess.run(
+        ["rostopic", *args],
+        env={**os.environ, **master.python_env()},
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=True,
+    )
+    return done.stdout
+
+
+def published_types(listing: str) -> dict[str, str]:
+    """Topic -> type of the topics `rostopic list -v` lists (published and subscribed)."""
+    found = {}
+    for line in listing.splitlines():
+        match = re.match(r"\s*\* (\S+) \[(\S+)\]", line)
+        if match:
+            found[match.group(1)] = match.group(2)
+    return found
+
+
+def test_topics_types_rates_and_frames(ros_master: RosMaster, tmp_path: Path) -> None:
+    bridge = bridge_process(ros_master, tmp_path, "--robots", "1", "--speed", "2")
+    try:
+        published = published_types(rostopic(ros_master, "list", "-v"))
+        for topic, kind in TOPIC_TYPES.items():
+            assert published.get(topic) == kind, (topic, published.get(topic))
+        services = subprocess.run(
+            ["rosservice", "list"],
+            env={**os.environ, **ros_master.env},
+            capture_output=True,
+            text=True,
+            timeout=120,
+            check=True,
+        ).stdout.split()
+        assert "/mission/submit" in services and "/mission/status" in services
+        probe = ros_node(ros_master, tmp_path, "topic_probe.py", ROBOT, "1.0", "10.0")
+        report = json_line(probe, timeout_s=240)
+    finally:
+        bridge.stop()
+    rates = SimConfig().rates
+    expected = {
+        f"/{ROBOT}/odom": rates.odom_hz,
+        f"/{ROBOT}/pose": rates.tracking_hz,
+        f"/{ROBOT}/proximity_ring/values": rates.ring_hz,
+        f"/{ROBOT}/proximity_floor/values": rates.floor_publish_hz,
+        f"/{ROBOT}/rfid_tag_list": rates.rfid_hz,
+        "/tf": rates.odom_hz,
+    }
+    for topic, hz in expected.items():
+        measured = report["rates_hz"][topic]
+        assert abs(measured - hz) <= 0.1 * hz, f"{topic}: {measured:.2f} Hz, expected {hz} Hz"
+    assert report["odom_frames"] == [f"{ROBOT}/odom", f"{ROBOT}/base_link"]
+    assert report["tf_frames"] == [f"{ROBOT}/odom", f"{ROBOT}/base_link"]
+    assert report["pose_frame"] == "map"
+    assert report["ring_len"] == 8 and report["floor_len"] == 4
+
+
+def test_simple_action_client_runs_move_to_target(ros_master: RosMaster, tmp_path: Path) -> None:
+    # amiro1 stands on Stock 1 (tag 1000); the first leg towards Stock 2 (2000) leaves the
+    # spur to its gateway, 1002: move_to_target succeeds there with ASCEND
+    bridge = bridge_process(ros_master, tmp_path, "--robots", "1", "--speed", "2")
+    try:
+        client = ros_node(ros_master, tmp_path, "schema_client.py", ROBOT, "1000", "2000", "240")
+        report = json_line(client, timeout_s=300)
+    finally:
+        bridge.stop()
+    assert report["state_code"] == 3, report  # actionlib_msgs/GoalStatus.SUCCEEDED
+    assert report["success"] is True
+    assert report["event"] == "ascend" and report["tag_id"] == 1002, report
+    assert report["next_leg_key"], report
