@@ -19,6 +19,8 @@ from auranav.bus.zenoh_liveliness import ComponentId
 from auranav.planning.messages import OrderStatus
 from auranav.runtime.client import FleetClient
 
+pytestmark = pytest.mark.slow  # whole fleet runs: deselect with -m 'not slow'
+
 ROBOT = "amiro1"
 OTHERS = "amiro1_schemas"
 LAUNCH = """

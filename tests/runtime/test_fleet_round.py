@@ -23,6 +23,8 @@ from fleet_harness import Fleet, fleet_client, restart_planner, running_fleet
 from auranav.planning.messages import OrderReport, OrderStatus
 from auranav.runtime.client import FleetClient
 
+pytestmark = pytest.mark.slow  # whole fleet runs: deselect with -m 'not slow'
+
 LAUNCH = """
 scenario: {scenario}
 speed: 2.0

@@ -15,6 +15,8 @@ from auranav.scenario.runner import FleetRun
 from auranav.scenario.spec import load_scenario, parse_scenario
 from auranav.scenario.summary import RunSummary
 
+pytestmark = pytest.mark.slow  # whole fleet runs: deselect with -m 'not slow'
+
 STATIONS = ["Stock 1", "Stock 2", "Testing", "Assembly 1", "Assembly 2"]
 LOOP_Y_M = 1.9647  # bottom edge of the transit loop (travel +x)
 

@@ -16,6 +16,7 @@ def test_pid_law_matches_the_amiro_ros_formula():
         LineFollowerConfig(samples=0)
 
 
+@pytest.mark.slow
 def test_pid_and_schemas_follow_the_loop():
     course = loop_course()
     pid = run_laps("pid", laps=0.25, speed_mps=0.07, course=course)

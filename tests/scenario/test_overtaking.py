@@ -19,6 +19,8 @@ from auranav.scenario.runner import FleetRun
 from auranav.scenario.spec import parse_scenario
 from auranav.scenario.summary import RunSummary
 
+pytestmark = pytest.mark.slow  # whole fleet runs: deselect with -m 'not slow'
+
 LOOP_Y_M = 1.9647  # bottom edge of the transit loop, travel +x (left of travel is +y)
 OBSTACLE_X_M = 3.2
 ROBOT_RADIUS_M = 0.0495
