@@ -1,9 +1,9 @@
 """Issue 12: a foreign zenoh publisher sending garbage, wrong types and oversized frames.
 
 A raw zenoh client (no auranav codec) connects to a hub and floods a robot's topics. The
-transport drops every bad sample, counts it per topic, warns at most once per
-``DROP_LOG_PERIOD_S`` per topic (the next warning says how many were dropped in between), and
-keeps delivering the good messages in between.
+transport drops every bad sample, counts it per topic, warns at most ``DROP_LOG_BURST`` times
+per ``DROP_LOG_PERIOD_S`` per topic (the first warning of the next period says how many were not
+warned about), and keeps delivering the good messages in between.
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ import zenoh
 
 from auranav.bus import Bus, Codec, DriveCommand, Odometry, Pose2D, WallClock, bus_registry
 from auranav.bus.zenoh_config import ZenohSettings, free_loopback_endpoint, loopback_config
-from auranav.bus.zenoh_transport import DROP_LOG_PERIOD_S, ZenohTransport
+from auranav.bus.zenoh_transport import DROP_LOG_BURST, DROP_LOG_PERIOD_S, ZenohTransport
 from auranav.bus.zenoh_wire import MAX_FRAME_BYTES, encode_frame
 
 pytestmark = pytest.mark.timeout(120)
@@ -105,9 +105,10 @@ def test_issue_12_foreign_garbage_is_dropped_and_logged_at_a_bounded_rate(hub, c
         per_topic = {
             t: [w for w in warnings if f" on {t} " in w] for t in transport.dropped_by_topic
         }
+        assert expected > DROP_LOG_BURST
         assert {t: len(w) for t, w in per_topic.items()} == {
-            "/amiro1/odom": 1,
-            "/amiro1/cmd_vel": 1,
+            "/amiro1/odom": DROP_LOG_BURST,
+            "/amiro1/cmd_vel": DROP_LOG_BURST,
         }, warnings
         assert "from intruder" in per_topic["/amiro1/odom"][0]
         assert all(len(w) < 400 for w in warnings)
@@ -118,6 +119,7 @@ def test_issue_12_foreign_garbage_is_dropped_and_logged_at_a_bounded_rate(hub, c
             transport, lambda: transport.dropped_by_topic["/amiro1/odom"] == expected + 1
         )
         again = [r.getMessage() for r in caplog.records if " on /amiro1/odom " in r.getMessage()]
-        assert len(again) == 2 and f"({expected - 1} more dropped" in again[1], again
+        assert len(again) == DROP_LOG_BURST + 1, again
+        assert f"({expected - DROP_LOG_BURST} more dropped" in again[-1], again
     finally:
         foreign.close()

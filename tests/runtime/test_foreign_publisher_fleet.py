@@ -5,7 +5,7 @@ robot here). While amiro1 drives from Stock 1 to Stock 2, a raw zenoh client tha
 component puts random bytes, frames of the wrong message type and oversized frames on every
 one of amiro1's topics, 20 times a second. Every component drops them (they never reach a
 callback); the order succeeds; each node logs at most a bounded number of drop warnings per
-topic (one per ``DROP_LOG_PERIOD_S``, plus the first).
+topic (``DROP_LOG_BURST`` per ``DROP_LOG_PERIOD_S``).
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from fleet_harness import SCENARIO, Fleet, fleet_client
 
 from auranav.bus import Codec, DriveCommand, bus_registry
 from auranav.bus.zenoh_config import free_loopback_endpoint, loopback_config
-from auranav.bus.zenoh_transport import DROP_LOG_PERIOD_S
+from auranav.bus.zenoh_transport import DROP_LOG_BURST, DROP_LOG_PERIOD_S
 from auranav.bus.zenoh_wire import MAX_FRAME_BYTES, encode_frame
 from auranav.planning.messages import OrderStatus
 from auranav.runtime.client import FleetClient
@@ -125,7 +125,7 @@ def test_issue_12_garbage_on_a_robots_topics_the_order_still_succeeds(fleet, cli
     final = client.status(report.order_id)
     assert final.status is OrderStatus.SUCCEEDED, final
     assert intruder.sent > 20
-    bound = int(elapsed_s / DROP_LOG_PERIOD_S) + 2
+    bound = (int(elapsed_s / DROP_LOG_PERIOD_S) + 2) * DROP_LOG_BURST
     for name in ("sim", "amiro1_controller"):
         text = fleet.log(name)
         drops = re.findall(r"dropped a message on (\S+) from intruder", text)

@@ -8,9 +8,10 @@ subscription, shared by all of them). A received sample is decoded with the
 runs the callbacks in the calling (executor) thread, so component code never runs concurrently.
 A sample that fails to decode, or carries another type than a bus in this process declared for
 its topic, is dropped with a warning naming topic, sender and reason; nothing else happens. The
-warnings are rate-limited per topic (one per :data:`DROP_LOG_PERIOD_S`, the next one saying how
-many were dropped in between), so a foreign publisher flooding a topic with garbage cannot flood
-the log; ``dropped_count`` and ``dropped_by_topic`` count every drop.
+warnings are rate-limited per topic (at most :data:`DROP_LOG_BURST` per
+:data:`DROP_LOG_PERIOD_S`, the first of the next period saying how many were not warned about),
+so a foreign publisher flooding a topic with garbage cannot flood the log; ``dropped_count``
+and ``dropped_by_topic`` count every drop.
 
 Own messages come back through zenoh like anybody's (zenoh delivers a session's publications to
 its own subscribers), so several buses may share one transport, exactly as on the in-process
@@ -65,7 +66,9 @@ AliveCallback = Callable[[AliveEvent], None]
 _log = logging.getLogger(__name__)
 _UNKNOWN_SENDER = "an unknown sender"
 DROP_LOG_PERIOD_S = 10.0
-"""Least time between two warnings about dropped samples on one topic, in monotonic seconds."""
+"""Period of the drop-warning rate limit, in monotonic seconds."""
+DROP_LOG_BURST = 10
+"""Most warnings about dropped samples on one topic within one period."""
 _REASON_CHARS = 200
 """Longest reason quoted in a drop warning."""
 
@@ -147,7 +150,8 @@ class ZenohTransport:
         """Dropped samples per topic."""
         self._monotonic = monotonic
         self._drop_lock = threading.Lock()
-        self._drop_log: dict[str, tuple[float, int]] = {}
+        self._drop_log: dict[str, tuple[float, int, int]] = {}
+        """Topic -> (start of its warning period, warnings in it, drops not warned about)."""
 
     @classmethod
     def open(
@@ -516,19 +520,27 @@ class ZenohTransport:
         return None
 
     def _drop(self, topic: str, sender: str, reason: str) -> None:
-        """Count a dropped sample; warn at most once per :data:`DROP_LOG_PERIOD_S` per topic."""
+        """Count a dropped sample; warn at most :data:`DROP_LOG_BURST` times per period per topic.
+
+        A period of :data:`DROP_LOG_PERIOD_S` starts with the first warning on a topic; drops
+        beyond the burst are counted, and the first warning of the next period says how many.
+        """
         now = self._monotonic()
         with self._drop_lock:
             self.dropped_count += 1
             self.dropped_by_topic[topic] = self.dropped_by_topic.get(topic, 0) + 1
-            last, suppressed = self._drop_log.get(topic, (-math.inf, 0))
-            if now - last < DROP_LOG_PERIOD_S:
-                self._drop_log[topic] = (last, suppressed + 1)
+            start, logged, suppressed = self._drop_log.get(topic, (-math.inf, 0, 0))
+            if now - start >= DROP_LOG_PERIOD_S:
+                self._drop_log[topic] = (now, 1, 0)
+            elif logged < DROP_LOG_BURST:
+                self._drop_log[topic] = (start, logged + 1, suppressed)
+                suppressed = 0
+            else:
+                self._drop_log[topic] = (start, logged, suppressed + 1)
                 return
-            self._drop_log[topic] = (now, 0)
         text = reason if len(reason) <= _REASON_CHARS else reason[: _REASON_CHARS - 3] + "..."
         more = (
-            f" ({suppressed} more dropped on this topic in the last {now - last:.0f} s)"
+            f" ({suppressed} more dropped on this topic in the last {now - start:.0f} s)"
             if suppressed
             else ""
         )
