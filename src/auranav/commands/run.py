@@ -9,6 +9,7 @@ import shutil
 import sys
 import tempfile
 from pathlib import Path
+from typing import Any
 
 from auranav.errors import InputError, UsageError
 from auranav.schemas.config import SchemaConfig
@@ -45,6 +46,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     p.add_argument("--video-fps", type=float, default=20.0, metavar="FPS", help="video frame rate")
     p.add_argument("--video-width", type=int, default=640, metavar="PX", help="video width")
     p.add_argument("--log", metavar="DIR", help="write tracking.csv and events.json to DIR")
+    p.add_argument(
+        "--rosbag",
+        metavar="FILE.bag",
+        help="write the run as a ROS 1 bag (the ROS bridge's topics and types; needs Debian's ROS)",
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
     p.set_defaults(handler=run)
 
@@ -88,6 +94,8 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"--video must name a .gif or .mp4 file, got {args.video!r}")
     if not (math.isfinite(args.video_fps) and 0 < args.video_fps <= 100):
         raise UsageError(f"--video-fps must be in (0, 100], got {args.video_fps}")
+    if args.rosbag is not None and not args.rosbag.endswith(".bag"):
+        raise UsageError(f"--rosbag must name a .bag file, got {args.rosbag!r}")
     scenario = _scenario(args)
     from auranav.scenario.runner import FleetRun
     from auranav.sim.tracking_log import TrackingLog
@@ -110,8 +118,14 @@ def run(args: argparse.Namespace) -> int:
             ) from None
     tracking = TrackingLog(staging / "tracking.csv") if staging is not None else None
     video = None
+    bag: Any = None
     try:
         fleet = FleetRun(scenario, tracking_log=tracking)
+        if args.rosbag is not None:
+            from auranav.ros.rosbag_output import RosbagOutput, record_fleet_run
+
+            bag = RosbagOutput(args.rosbag)
+            record_fleet_run(fleet, bag)
         if video_path is not None:
             world = scenario.world
             video = RunVideo(
@@ -125,6 +139,8 @@ def run(args: argparse.Namespace) -> int:
         summary = fleet.run(video=video, video_period_s=VIDEO_PERIOD_S, progress=not args.json)
         if video is not None:
             video.close()
+        if bag is not None:
+            bag.close()
         if tracking is not None and staging is not None and log_dir is not None:
             tracking.close()
             events = {"collisions": summary.events, "orders": summary.to_json()["orders"]}
@@ -134,6 +150,8 @@ def run(args: argparse.Namespace) -> int:
     except BaseException:
         if video is not None:
             video.discard()
+        if bag is not None:
+            bag.discard()
         if tracking is not None:
             tracking.discard()
         raise
@@ -149,4 +167,6 @@ def run(args: argparse.Namespace) -> int:
             print(f"wrote {video_path}")
         if log_dir is not None:
             print(f"wrote {log_dir / 'tracking.csv'} and {log_dir / 'events.json'}")
+        if bag is not None:
+            print(f"wrote {args.rosbag} ({bag.messages} messages)")
     return 0 if summary.all_succeeded else 1

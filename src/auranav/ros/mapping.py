@@ -32,12 +32,14 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+from auranav.bus import topics
 from auranav.bus.messages import (
     FLOOR_SENSOR_COUNT,
     RAW_TICKS_MAX,
     RING_SENSOR_COUNT,
     DriveCommand,
     FloorValues,
+    Message,
     Odometry,
     Pose2D,
     PoseFix,
@@ -45,12 +47,14 @@ from auranav.bus.messages import (
     RingValues,
 )
 from auranav.errors import InputError
-from auranav.planning.messages import OrderReport, PlanState
+from auranav.planning.messages import OrderReport, PlanState, plan_state_topic
 from auranav.schemas.messages import LegGoal, SchemaFeedback, SchemaResult
 from auranav.services.beacon_messages import Waypoint
 
 MAP_FRAME = "map"
 """The world frame (x right, y up, origin at the map's lower-left corner)."""
+TF_TOPIC = "/tf"
+"""The tf topic (tf2_msgs/TFMessage)."""
 NO_TAG = -1
 """ROS stand-in for "no tag" (``None`` on the bus) in integer fields."""
 
@@ -161,6 +165,32 @@ class TimeMap:
             Seconds of the bus clock.
         """
         return ros_s - self.offset_s
+
+
+def robot_topics(ros: Any, robot: str) -> list[tuple[str, type[Message], Any]]:
+    """Return the robot's topics the bus publishes and ROS receives: (name, bus type, ROS type).
+
+    Parameters
+    ----------
+    ros : RosModules
+        The ROS message modules.
+    robot : str
+        Robot name.
+
+    Returns
+    -------
+    list of (str, type, type)
+        Odometry, tracking pose, ring, floor, RFID and plan state (the drive command goes the
+        other way in mode sim).
+    """
+    return [
+        (topics.odom(robot), Odometry, ros.nav_msgs.Odometry),
+        (topics.pose(robot), PoseFix, ros.geometry_msgs.PoseStamped),
+        (topics.proximity_ring(robot), RingValues, ros.std_msgs.UInt16MultiArray),
+        (topics.proximity_floor(robot), FloorValues, ros.std_msgs.UInt16MultiArray),
+        (topics.rfid_tag_list(robot), RfidReading, ros.std_msgs.UInt32MultiArray),
+        (plan_state_topic(robot), PlanState, ros.auranav_msgs.PlanState),
+    ]
 
 
 class RosMapping:
@@ -457,6 +487,39 @@ class RosMapping:
         auranav_msgs/LegSchemaFeedback or auranav_msgs/SchemaFeedback
         """
         return feedback_type(schema=feedback.schema, text=feedback.text)
+
+    def to_ros(self, topic: str, message: Message) -> list[tuple[str, Any]]:
+        """Return the ROS (topic, message) pairs of one bus message on ``topic`` (the table).
+
+        Parameters
+        ----------
+        topic : str
+            The bus topic (``/R/...``: its first segment names the robot).
+        message : Message
+            A message of the table's bus types.
+
+        Returns
+        -------
+        list of (str, ROS message)
+            Odometry gives two (``/R/odom`` and ``/tf``), the others one; a type outside the
+            table gives none.
+        """
+        robot = topic.split("/")[1]
+        if isinstance(message, Odometry):
+            return [
+                (topic, self.odometry(robot, message)),
+                (TF_TOPIC, self.odom_transform(robot, message)),
+            ]
+        converters: dict[type[Message], Any] = {
+            PoseFix: self.pose_stamped,
+            RingValues: self.ring_array,
+            FloorValues: self.floor_array,
+            RfidReading: self.rfid_array,
+            DriveCommand: self.twist,
+            PlanState: self.plan_state,
+        }
+        convert = converters.get(type(message))
+        return [] if convert is None else [(topic, convert(message))]
 
     # --- ROS -> bus -----------------------------------------------------------------------------
 

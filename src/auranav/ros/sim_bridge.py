@@ -13,6 +13,7 @@ with ``use_sim_time`` see the fleet's time.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from functools import partial
 from typing import Any
 
 from auranav.bus import topics
@@ -20,15 +21,10 @@ from auranav.bus.bus import Bus, Publisher
 from auranav.bus.executor import Executor
 from auranav.bus.messages import (
     DriveCommand,
-    FloorValues,
-    Odometry,
-    PoseFix,
-    RfidReading,
-    RingValues,
+    Message,
 )
-from auranav.planning.messages import PlanState, plan_state_topic
 from auranav.ros.inbox import Inbox
-from auranav.ros.mapping import RosMapping
+from auranav.ros.mapping import TF_TOPIC, RosMapping, robot_topics
 from auranav.ros.mission_services import MissionServices
 from auranav.ros.schema_actions import SchemaActionServer
 from auranav.schemas.ids import SchemaId
@@ -76,7 +72,9 @@ class SimBridge:
         self.inbox = Inbox()
         ros = mapping.ros
         self._clock = rospy.Publisher("/clock", ros.rosgraph_msgs.Clock, queue_size=QUEUE_SIZE)
-        self._tf = rospy.Publisher("/tf", ros.tf2_msgs.TFMessage, queue_size=100)
+        self._out: dict[str, Any] = {
+            TF_TOPIC: rospy.Publisher(TF_TOPIC, ros.tf2_msgs.TFMessage, queue_size=100)
+        }
         self._commands: dict[str, Publisher[DriveCommand]] = {}
         self.actions: list[SchemaActionServer] = []
         self._ros_subscribers: list[Any] = []
@@ -89,30 +87,9 @@ class SimBridge:
 
     def _bridge_robot(self, robot: str) -> None:
         bus, m, ros = self.bus, self.mapping, self.mapping.ros
-        odom = self._publisher(topics.odom(robot), ros.nav_msgs.Odometry)
-        tf = self._tf
-
-        def on_odom(message: Odometry) -> None:
-            odom.publish(m.odometry(robot, message))
-            tf.publish(m.odom_transform(robot, message))
-
-        bus.subscribe(topics.odom(robot), Odometry, on_odom)
-        pose = self._publisher(topics.pose(robot), ros.geometry_msgs.PoseStamped)
-        bus.subscribe(topics.pose(robot), PoseFix, lambda f: pose.publish(m.pose_stamped(f)))
-        ring = self._publisher(topics.proximity_ring(robot), ros.std_msgs.UInt16MultiArray)
-        bus.subscribe(
-            topics.proximity_ring(robot), RingValues, lambda r: ring.publish(m.ring_array(r))
-        )
-        floor = self._publisher(topics.proximity_floor(robot), ros.std_msgs.UInt16MultiArray)
-        bus.subscribe(
-            topics.proximity_floor(robot), FloorValues, lambda f: floor.publish(m.floor_array(f))
-        )
-        rfid = self._publisher(topics.rfid_tag_list(robot), ros.std_msgs.UInt32MultiArray)
-        bus.subscribe(
-            topics.rfid_tag_list(robot), RfidReading, lambda r: rfid.publish(m.rfid_array(r))
-        )
-        plan = self._publisher(plan_state_topic(robot), ros.auranav_msgs.PlanState)
-        bus.subscribe(plan_state_topic(robot), PlanState, lambda s: plan.publish(m.plan_state(s)))
+        for topic, bus_type, ros_type in robot_topics(ros, robot):
+            self._out[topic] = self._publisher(topic, ros_type)
+            bus.subscribe(topic, bus_type, partial(self._forward, topic))
         command = bus.publisher(topics.cmd_vel(robot), DriveCommand)
         self._commands[robot] = command
 
@@ -126,6 +103,10 @@ class SimBridge:
             self.actions.append(
                 SchemaActionServer(bus, self.inbox, m, self.actionlib, robot, schema)
             )
+
+    def _forward(self, topic: str, message: Message) -> None:
+        for ros_topic, ros_message in self.mapping.to_ros(topic, message):
+            self._out[ros_topic].publish(ros_message)
 
     def publish_clock(self) -> None:
         """Publish the bus time on ``/clock``."""
