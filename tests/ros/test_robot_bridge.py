@@ -77,11 +77,12 @@ def test_an_order_through_ros_and_sigterm_sends_a_zero_twist(
         robot.stop()
 
 
-def test_without_rfid_by_position_and_a_dead_robot_fails_its_order_as_stale(
+def test_without_rfid_pose_from_tf_and_a_dead_robot_fails_its_order_as_stale(
     ros_master: RosMaster, tmp_path: Path
 ) -> None:
-    robot = robot_node(ros_master, tmp_path, "--no-rfid")
-    bridge = start_bridge(ros_master, tmp_path, "--no-rfid")
+    # no RFID reader: legs switch by the map pose; that pose comes from tf (map -> base_link)
+    robot = robot_node(ros_master, tmp_path, "--no-rfid", "--pose-tf")
+    bridge = start_bridge(ros_master, tmp_path, "--no-rfid", "--pose-source", "tf")
     try:
         done = order(ros_master, tmp_path, "Stock 2")
         assert done["status"] == "succeeded", done  # legs switched by the map pose
@@ -92,7 +93,7 @@ def test_without_rfid_by_position_and_a_dead_robot_fails_its_order_as_stale(
         status = ros_node(ros_master, tmp_path, "order_status.py", str(running["order_id"]), "120")
         report = json_line(status, 180)
         assert report["status"] == "failed", report
-        assert "is stale" in report["reason"], report
+        assert "is stale" in report["reason"], report  # the tf pose stopped with the robot
     finally:
         bridge.stop()
         robot.stop()

@@ -1,12 +1,14 @@
 """A rospy node that plays a robot living in ROS (for mode robot): auranav's AMiRo model, no bus.
 
-Usage: robot_node.py SCENARIO ROBOT [--no-rfid]. Integrates the Twist on /ROBOT/cmd_vel with the
-simulator's drive model (its 0.3 s command watchdog included) on the wall clock, and publishes
-what a real AMiRo and a tracking system would: /ROBOT/odom (nav_msgs/Odometry, header stamped
-with ROS time), /ROBOT/pose (PoseStamped in map), /ROBOT/proximity_ring/values and
-/ROBOT/proximity_floor/values (UInt16MultiArray), /ROBOT/rfid_tag_list (UInt32MultiArray; not
-with --no-rfid). Prints ``READY robot_node``, and ``ZERO_TWIST <s>`` for each zero Twist that
-follows a moving one (s: seconds since the previous Twist), ``TAG <id>`` on a tag read.
+Usage: robot_node.py SCENARIO ROBOT [--no-rfid] [--pose-tf]. Integrates the Twist on
+/ROBOT/cmd_vel with the simulator's drive model (its 0.3 s command watchdog included) on the
+wall clock, and publishes what a real AMiRo and a tracking system would: /ROBOT/odom
+(nav_msgs/Odometry, header stamped with ROS time), /ROBOT/pose (PoseStamped in map),
+/ROBOT/proximity_ring/values and /ROBOT/proximity_floor/values (UInt16MultiArray),
+/ROBOT/rfid_tag_list (UInt32MultiArray; not with --no-rfid); with --pose-tf the map pose goes
+to /tf as map -> ROBOT/base_link instead of /ROBOT/pose. Prints ``READY robot_node``, and
+``ZERO_TWIST <s>`` for each zero Twist that follows a moving one (s: seconds since the previous
+Twist), ``TAG <id>`` on a tag read.
 Runs under auranav's interpreter (it needs the sensor models) with Debian's rospy.
 """
 
@@ -26,18 +28,22 @@ from geometry_msgs.msg import (  # noqa: E402
     PoseStamped,
     PoseWithCovariance,
     Quaternion,
+    Transform,
+    TransformStamped,
     Twist,
     TwistWithCovariance,
     Vector3,
 )
 from nav_msgs.msg import Odometry  # noqa: E402
 from std_msgs.msg import Header, UInt16MultiArray, UInt32MultiArray  # noqa: E402
+from tf2_msgs.msg import TFMessage  # noqa: E402
 
 from auranav.scenario.spec import load_scenario  # noqa: E402
 from auranav.sim.simulator import AmiroSim  # noqa: E402
 
 scenario_name, robot = sys.argv[1], sys.argv[2]
 rfid = "--no-rfid" not in sys.argv[3:]
+pose_tf = "--pose-tf" in sys.argv[3:]  # the map pose as the tf map -> ROBOT/base_link
 scenario = load_scenario(scenario_name)
 spec = next(r for r in scenario.robots if r.name == robot)
 world = scenario.world
@@ -67,6 +73,7 @@ odom_pub = rospy.Publisher(f"/{robot}/odom", Odometry, queue_size=10)
 pose_pub = rospy.Publisher(f"/{robot}/pose", PoseStamped, queue_size=10)
 ring_pub = rospy.Publisher(f"/{robot}/proximity_ring/values", UInt16MultiArray, queue_size=10)
 floor_pub = rospy.Publisher(f"/{robot}/proximity_floor/values", UInt16MultiArray, queue_size=10)
+tf_pub = rospy.Publisher("/tf", TFMessage, queue_size=100)
 rfid_pub = rospy.Publisher(f"/{robot}/rfid_tag_list", UInt32MultiArray, queue_size=10)
 
 
@@ -125,6 +132,20 @@ while not rospy.is_shutdown():
             )
         if "pose" in updated:
             x, y, th = obs["pose"][0].tolist()
-            pose_pub.publish(
-                PoseStamped(header=Header(stamp=now, frame_id="map"), pose=pose_msg(x, y, th))
-            )
+            header = Header(stamp=now, frame_id="map")
+            if pose_tf:
+                pose = pose_msg(x, y, th)
+                transform = Transform(translation=Vector3(x, y, 0.0), rotation=pose.orientation)
+                tf_pub.publish(
+                    TFMessage(
+                        transforms=[
+                            TransformStamped(
+                                header=header,
+                                child_frame_id=f"{robot}/base_link",
+                                transform=transform,
+                            )
+                        ]
+                    )
+                )
+            else:
+                pose_pub.publish(PoseStamped(header=header, pose=pose_msg(x, y, th)))
