@@ -124,10 +124,13 @@ def test_wall_clock_spin_sleeps_until_due() -> None:
     job = executor.add(lambda: ticks.append(clock.now_ns()), rate_hz=10)
     first = job.index  # 0, or 1 if the clock passed 0 before add()
     executor.run_until(1.0)
-    assert clock.now_ns() >= 1_000_000_000
-    # grid ticks up to 0.9 s all passed (1.0 s maybe): each ran or was counted as missed
+    end_ns = clock.now_ns()
+    assert end_ns >= 1_000_000_000
+    # grid ticks up to 0.9 s all passed: each ran or was counted as missed; none was counted
+    # beyond the clock's own reading (a loaded machine may stop the clock well past 1.0 s)
     assert len(ticks) >= 1
-    assert first + job.ticks + job.missed in (10, 11), (first, job.ticks, job.missed)
+    accounted = first + job.ticks + job.missed
+    assert 10 <= accounted <= end_ns // 100_000_000 + 1, (first, job.ticks, job.missed, end_ns)
     # every tick ran at or after its grid time, never early
     assert all(t >= k * 100_000_000 for k, t in enumerate(ticks))
 
