@@ -121,7 +121,7 @@ def _branchless(loc: tuple[int | str, ...]) -> tuple[int | str, ...]:
 _UNION_TAGS = frozenset({"int", "str", "float", "bool", "list", "dict", "tuple", "none"})
 
 
-def describe(error: ValidationError, where: str, at: str = "") -> str:
+def describe(error: ValidationError, where: str, at: str = "", *, quote: bool = True) -> str:
     """Return the first problem of a validation error as one line.
 
     Parameters
@@ -132,6 +132,8 @@ def describe(error: ValidationError, where: str, at: str = "") -> str:
         What was read (a file name), the start of the line.
     at : str
         Key path of the validated value inside the file (``preset.overrides``), or "".
+    quote : bool
+        Quote the key path (a file's keys); False gives ``Class.field must be ...`` (code).
 
     Returns
     -------
@@ -156,13 +158,13 @@ def describe(error: ValidationError, where: str, at: str = "") -> str:
     if kind in ("value_error", "assertion_error"):
         cause = ctx.get("error")
         text = str(cause) if cause is not None else str(first.get("msg", ""))
-        where_key = f"'{path}': " if path else ""
+        where_key = f"'{path}': " if path and quote else ""
         return _one_line(f"{prefix}{where_key}{text}")
     expected = _EXPECTED.get(kind)
     wanted = expected(ctx) if expected is not None else str(first.get("msg", kind)).lower()
     if kind == "greater_than_equal" and type(first.get("input")) is int:
         wanted = f"an integer >= {_num(ctx.get('ge'))}"
-    subject = f"'{path}'" if path else "the value"
+    subject = (f"'{path}'" if quote else path) if path else "the value"
     return _one_line(f"{prefix}{subject} must be {wanted}, got {_got(first.get('input'))}")
 
 
@@ -218,8 +220,9 @@ def config_model(cls: type[_T]) -> type[_T]:
     """Make ``cls`` a frozen, validated model (a pydantic dataclass with unknown keys refused).
 
     Constructing it (also through ``dataclasses.replace``) raises
-    :class:`~auranav.errors.InputError` with the class name and the field, so code that builds
-    a configuration gets the same one-line errors as a file.
+    :class:`~auranav.errors.InputError` naming the class and the field
+    (``MoveRobotConfig.window_s must be a positive number, got 0.0``), the same one-line errors
+    as a file.
 
     Parameters
     ----------
@@ -238,7 +241,7 @@ def config_model(cls: type[_T]) -> type[_T]:
         try:
             validated_init(self, *args, **kwargs)
         except ValidationError as error:
-            raise InputError(describe(error, model.__name__)) from None
+            raise InputError(describe(error, "", model.__name__, quote=False)) from None
 
     __init__.__doc__ = validated_init.__doc__
     model.__init__ = __init__  # type: ignore[method-assign]

@@ -26,15 +26,15 @@ def test_unknown_preset_lists_the_valid_ones():
 
 
 def test_validation_names_the_field():
-    with pytest.raises(
-        InputError, match=r"MoveRobotConfig: 'window_s' must be a positive number, got 0.0"
-    ):
+    with pytest.raises(InputError, match=r"MoveRobotConfig.window_s must be a positive number"):
         MoveRobotConfig(window_s=0.0)
-    with pytest.raises(InputError, match=r"'law' must be one of 'thesis' or 'heading', got 'x'"):
+    with pytest.raises(
+        InputError, match=r"MoveRobotConfig.law must be one of 'thesis' or 'heading', got 'x'"
+    ):
         MoveRobotConfig(law="x")  # type: ignore[arg-type]
     # issue 12: an enum takes its YAML string; a boolean is never a number
     assert MoveRobotConfig(law="thesis").law is DriveLaw.THESIS  # type: ignore[arg-type]
-    with pytest.raises(InputError, match=r"'speed_scale' must be a number, got True"):
+    with pytest.raises(InputError, match=r"MoveRobotConfig.speed_scale must be a number, got True"):
         MoveRobotConfig(speed_scale=True)
 
 
