@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from auranav.errors import InputError
 from auranav.planning.config import PlanningConfig, TrafficConfig
 from auranav.planning.messages import OrderReport, OrderStatus
 from auranav.planning.mission_planner import MissionPlanner, order_leg_keys
@@ -52,7 +53,7 @@ from auranav.types import Points
 from auranav.viz.video import RunVideo
 from auranav.world.leg_fields import LegFieldCache
 from auranav.world.leg_key import LegKey
-from auranav.world.route_graph import build_route_graph, concatenate
+from auranav.world.route_graph import RouteGraph, build_route_graph, concatenate
 from auranav.world.routes import leg_polyline
 
 _log = logging.getLogger(__name__)
@@ -88,6 +89,12 @@ class FleetRun:
         scenario's time limit.
     traffic : TrafficConfig or None
         Traffic manager settings (default :class:`TrafficConfig`).
+    graph : RouteGraph or None
+        The route graph of the scenario's world, already built (runs of one world share it:
+        building it takes seconds); None builds it.
+    fields : LegFieldCache or None
+        A leg-field cache of that graph to share between runs (legs stay resident); None
+        makes one.
     """
 
     def __init__(
@@ -97,6 +104,8 @@ class FleetRun:
         tracking_log: TrackingLog | None = None,
         planning: PlanningConfig | None = None,
         traffic: TrafficConfig | None = None,
+        graph: RouteGraph | None = None,
+        fields: LegFieldCache | None = None,
     ) -> None:
         self.scenario = scenario
         world = scenario.world
@@ -110,9 +119,16 @@ class FleetRun:
             tracking_log=tracking_log,
         )
         bus, executor = self.rig.bus, self.rig.executor
-        self.graph = build_route_graph(world)
+        if graph is not None and graph.world is not world:
+            raise InputError(
+                f"scenario {scenario.name!r}: the route graph given is of world "
+                f"{graph.world.name!r}, not of the scenario's world {world.name!r}"
+            )
+        if fields is not None and graph is not None and fields.graph is not graph:
+            raise InputError("the leg-field cache given belongs to another route graph")
+        self.graph = graph if graph is not None else build_route_graph(world)
         self.topology = WorldTopology(self.graph)
-        self.fields = LegFieldCache(self.graph)
+        self.fields = fields if fields is not None else LegFieldCache(self.graph)
         self._served: dict[str, LegFields] = {}
         self._polylines: dict[str, Points] = {}
         self.field_server = FieldServer(self._leg_fields)
@@ -427,6 +443,24 @@ class FleetRun:
             states=self.states,
             progress=bar,
         )
+        return self.finish(timing.wall_time_s)
+
+    def finish(self, wall_time_s: float) -> RunSummary:
+        """End the run where the clock stands and measure it.
+
+        Orders still queued or running fail with the time-limit reason; the leg being driven
+        is closed. :meth:`run` calls this; a caller that steps :attr:`rig`'s executor itself
+        (the gymnasium environments) calls it once at the end.
+
+        Parameters
+        ----------
+        wall_time_s : float
+            Real time the run took, seconds (for the real-time factor).
+
+        Returns
+        -------
+        RunSummary
+        """
         now = self.rig.clock.now_s()
         for record in self.records:
             if record.status in ("queued", "running"):
@@ -440,7 +474,7 @@ class FleetRun:
         for log in self._legs.values():
             self._close_leg(log, now)
             log.current = None
-        return self._summary(timing.sim_time_s, timing.wall_time_s)
+        return self._summary(now, wall_time_s)
 
     def _summary(self, sim_time_s: float, wall_time_s: float) -> RunSummary:
         tracks = self.rig.tracks()

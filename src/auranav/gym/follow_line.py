@@ -1,0 +1,103 @@
+"""``auranav/FollowLine-v0``: one robot on one leg or lap, the whole stack, gains or (v, omega)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Literal, cast
+
+import numpy as np
+from gymnasium import spaces
+
+from auranav.errors import InputError
+from auranav.gym.reward import RewardWeights
+from auranav.gym.stack_env import StackEnv, check_action, gain_space, robot_observation_space
+from auranav.gym.stack_episode import StackEpisode
+from auranav.scenario.spec import Scenario
+from auranav.world.route_graph import RouteGraph
+
+DRIVE_LIMITS = ((-0.5, -4.0), (0.5, 4.0))
+"""Bounds of a (v_mps, omega_radps) action: AMiRo speeds around the presets' limits."""
+
+
+class FollowLineEnv(StackEnv[dict[str, np.ndarray], np.ndarray]):
+    """One robot doing its scenario's order(s) with the whole stack (``auranav run``'s).
+
+    Observation: :func:`~auranav.gym.stack_env.robot_observation_space` (ring, floor, pose
+    estimate, the leg's fields at the estimate, leg progress). Action: with
+    ``action="gains"`` the (3,) factors on move-to-target, stay-on-path and avoid-obstacle
+    (``/R/feedback``, 1 = the preset); with ``action="drive"`` a (2,) ``(v_mps,
+    omega_radps)`` that replaces move-robot's drive command. Reward: see
+    :mod:`auranav.gym.reward`.
+
+    Parameters
+    ----------
+    scenario : str, Path or Scenario
+        A scenario with exactly one robot; default ``thesis_lap`` (Assembly 2 round the loop
+        back to Assembly 2, starting backwards). A one-order scenario is one route, whose legs
+        the robot drives in turn.
+    action : {"gains", "drive"}
+        What the action sets.
+    control_period_s : float
+        Simulated seconds per step (0.1).
+    time_limit_s : float or None
+        Truncation time; default the scenario's.
+    max_gain : float
+        Upper bound of a gain (2).
+    reward : RewardWeights or None
+        Reward weights.
+    graph : RouteGraph or None
+        The scenario world's route graph, if already built (shared between environments).
+    """
+
+    def __init__(
+        self,
+        scenario: str | Path | Scenario = "thesis_lap",
+        *,
+        action: Literal["gains", "drive"] = "gains",
+        control_period_s: float = 0.1,
+        time_limit_s: float | None = None,
+        max_gain: float = 2.0,
+        reward: RewardWeights | None = None,
+        graph: RouteGraph | None = None,
+    ) -> None:
+        if action not in ("gains", "drive"):
+            raise InputError(f"action must be 'gains' or 'drive', got {action!r}")
+        if not max_gain > 0:
+            raise InputError(f"max_gain must be > 0, got {max_gain}")
+        super().__init__(
+            scenario,
+            control_period_s=control_period_s,
+            time_limit_s=time_limit_s,
+            reward=reward,
+            graph=graph,
+        )
+        if len(self.robots) != 1:
+            raise InputError(
+                f"FollowLine needs a scenario with one robot, {self.scenario.name!r} has "
+                f"{len(self.robots)}"
+            )
+        self.robot = self.robots[0]
+        self.action_mode = action
+        self._action_box: spaces.Box
+        if action == "drive":
+            self._drive_robots = (self.robot,)
+            low, high = DRIVE_LIMITS
+            self._action_box = spaces.Box(
+                np.array(low, np.float32), np.array(high, np.float32), dtype=np.float32
+            )
+        else:
+            self._action_box = gain_space(max_gain)
+        self.action_space = self._action_box
+        self.observation_space = cast(
+            spaces.Space[dict[str, np.ndarray]], robot_observation_space(self.scenario.world.frame)
+        )
+
+    def _apply(self, episode: StackEpisode, action: np.ndarray) -> None:
+        value = check_action(action, self._action_box, f"FollowLine {self.action_mode} action")
+        if self.action_mode == "drive":
+            episode.set_drive(self.robot, float(value[0]), float(value[1]))
+        else:
+            episode.set_gains(self.robot, value.tolist())
+
+    def _observation(self, episode: StackEpisode) -> dict[str, np.ndarray]:
+        return episode.observe(self.robot)
