@@ -12,7 +12,7 @@ the task (``--speed``), not a gain.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, fields
 from typing import Any
 
@@ -169,18 +169,3 @@ def check_space(space: Sequence[TunedParameter], config: SchemaConfig) -> dict[s
     if not space:
         raise InputError("nothing to search: the parameter space is empty")
     return {p.name: min(max(p.check(config), p.low), p.high) for p in space}
-
-
-def space_names(space: Iterable[TunedParameter]) -> list[str]:
-    """Return the parameter names of a space, in order.
-
-    Parameters
-    ----------
-    space : iterable of TunedParameter
-        The parameters.
-
-    Returns
-    -------
-    list of str
-    """
-    return [p.name for p in space]
