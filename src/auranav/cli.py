@@ -25,6 +25,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "auranav.commands.order",
     "auranav.commands.status",
     "auranav.commands.ros",
+    "auranav.commands.tune",
 )
 """The subcommand modules, in the order ``auranav --help`` lists them."""
 
