@@ -16,7 +16,8 @@ from auranav.planning.messages import (
     PermitKind,
     PermitRequest,
 )
-from auranav.planning.traffic import TrafficManager, serve_traffic, traffic_map_from_graph
+from auranav.planning.traffic_manager import TrafficManager, serve_traffic
+from auranav.planning.traffic_map import traffic_map_from_graph
 
 LOOP_Y = 1.9647  # bottom edge of the transit loop
 SPUR_ARC_TO_1002 = (1.2843, 1.9091)  # on the Stock 1 spur's arc, 0.14 m before gateway 1002

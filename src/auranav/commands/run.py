@@ -66,6 +66,15 @@ def _scenario(args: argparse.Namespace):  # type: ignore[no-untyped-def]
             raise UsageError(str(error)) from None
         scenario = replace(scenario, preset=args.preset.lower(), schema_config=config)
     if args.robots is not None:
+        from auranav.commands.world import world_capacity
+        from auranav.world.route_graph import build_route_graph
+
+        capacity = world_capacity(build_route_graph(scenario.world))
+        if args.robots > capacity.total:
+            raise UsageError(
+                f"--robots {args.robots} is beyond the {scenario.world.name} world's "
+                f"{capacity.describe()}"
+            )
         scenario = with_robot_count(scenario, args.robots)
     return scenario
 

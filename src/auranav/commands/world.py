@@ -7,6 +7,7 @@ import math
 import re
 
 from auranav.errors import InputError
+from auranav.planning.traffic_map import Capacity
 from auranav.world.route_graph import RouteGraph, build_route_graph
 from auranav.world.routes import LegKind, Route, route
 from auranav.world.world import BUILTIN_WORLDS, load_world
@@ -118,6 +119,24 @@ def _summary(graph: RouteGraph) -> list[str]:
     return lines
 
 
+def world_capacity(graph: RouteGraph) -> Capacity:
+    """Return the robots a world holds at the traffic manager's headway.
+
+    Parameters
+    ----------
+    graph : RouteGraph
+        The world's route graph.
+
+    Returns
+    -------
+    Capacity
+    """
+    from auranav.planning.config import TrafficConfig
+    from auranav.planning.traffic_map import traffic_map_from_graph
+
+    return traffic_map_from_graph(graph).capacity(TrafficConfig())
+
+
 def _check(args: argparse.Namespace) -> int:
     world = load_world(args.world)
     graph = build_route_graph(world)
@@ -127,6 +146,7 @@ def _check(args: argparse.Namespace) -> int:
         path = draw_route_graph(graph, args.png)
     for line in _summary(graph):
         print(line)
+    print(world_capacity(graph).describe())
     if args.png:
         print(f"wrote {path}")
     return 0

@@ -29,13 +29,8 @@ from auranav.planning.messages import (
 from auranav.planning.mission_planner import MissionPlanner, serve_mission_planner
 from auranav.planning.path_sequencer import PathSequencer, Plan, PlannedLeg, PlanningError
 from auranav.planning.plan_sequencer import PlanOutcome, PlanSequencer
-from auranav.planning.traffic import (
-    ParkingChoice,
-    TrafficManager,
-    TrafficMap,
-    serve_traffic,
-    traffic_map_from_graph,
-)
+from auranav.planning.traffic_manager import TrafficManager, serve_traffic
+from auranav.planning.traffic_map import ParkingChoice, TrafficMap, traffic_map_from_graph
 from auranav.planning.world_topology import WorldTopology
 
 __all__ = [

@@ -103,6 +103,40 @@ class TrafficConfig:
         Least distance between two parking spots along the loop, in metres.
     spur_region_margin_m : float
         Margin around a spur's centre line within which a robot counts as inside the spur.
+    near_loop_m : float
+        Robots within this distance of the loop's centre line are traffic on it (followed,
+        advised), metres.
+    nominal_speed_mps : float
+        The robots' nominal speed (the schema preset's), m/s: what "slow" is measured against.
+    body_diameter_m : float
+        A robot's diameter, metres (gap = centre distance minus this).
+    lane_width_m : float
+        Two robots whose offsets from the loop's centre line differ by less than this drive in
+        one lane (one follows the other), metres; about a body diameter.
+    follow_lookahead_m : float
+        How far ahead along the loop the manager looks for the robot to follow, metres.
+    headway_m : float
+        Centre distance at which a robot follows another at full speed (avoid-obstacle's
+        ``follow_free_gap_m`` plus a body diameter), metres: what the loop's capacity is
+        counted with (``world check``).
+    pass_after_still_s : float
+        A leader standing still this long (and not held or queued) may be passed, seconds.
+    pass_after_slow_s : float
+        A leader with its plan running, slower than ``slow_fraction`` of the nominal speed
+        this long with nobody close ahead of it, may be passed, seconds.
+    slow_fraction : float
+        In (0, 1): "slow" is below this share of the nominal speed.
+    pass_clear_behind_m : float
+        The passing side is clear when nobody is passing from this far behind the follower ...
+    pass_reentry_m : float
+        ... to this far past the robot passed, and its own leader is at least this far ahead
+        of it (room to get back in), metres.
+    passing_offset_m : float
+        A robot this far or farther off the loop's centre line is passing, metres.
+    advice_rate_hz : float
+        How often the manager publishes each robot's ``/R/traffic`` advice.
+    wait_for_check_s : float
+        Period of the wait-for graph check (cycles are detected and resolved), seconds.
     """
 
     merge_window_m: float = 0.6
@@ -112,6 +146,24 @@ class TrafficConfig:
     fork_clearance_m: float = 0.7
     parking_spacing_m: float = 0.3
     spur_region_margin_m: float = 0.08
+    near_loop_m: float = 0.2
+    nominal_speed_mps: float = 0.1
+    body_diameter_m: float = 0.099
+    lane_width_m: float = 0.11
+    follow_lookahead_m: float = 0.6
+    headway_m: float = 0.26
+    pass_after_still_s: float = 3.0
+    pass_after_slow_s: float = 3.0
+    slow_fraction: float = 0.7
+    pass_clear_behind_m: float = 0.5
+    pass_reentry_m: float = 0.3
+    passing_offset_m: float = 0.04
+    advice_rate_hz: float = 10.0
+    wait_for_check_s: float = 1.0
 
     def __post_init__(self) -> None:
         _check_positive(self)
+        if self.slow_fraction >= 1:
+            raise InputError(
+                f"TrafficConfig.slow_fraction must be in (0, 1), got {self.slow_fraction}"
+            )

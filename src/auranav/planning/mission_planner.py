@@ -153,6 +153,31 @@ class MissionPlanner:
         """
         return self._robots[robot].location_tag
 
+    def relocate(self, robot: str, tag: int) -> None:
+        """Set where ``robot`` stands (a start mark at its live pose, say) while it is idle.
+
+        Its next order is planned from there (after a failed order the robot may stand well
+        past the last waypoint it passed).
+
+        Parameters
+        ----------
+        robot : str
+            Robot name.
+        tag : int
+            A tag or start mark of the path sequencer's topology.
+
+        Raises
+        ------
+        InputError
+            The robot runs an order, or the tag is unknown.
+        """
+        entry = self._robots[robot]
+        if entry.running is not None:
+            raise InputError(f"cannot relocate {robot}: order {entry.running} is running")
+        if tag not in self.path_sequencer.topology.tags:
+            raise InputError(f"cannot relocate {robot}: unknown tag {tag}")
+        entry.location_tag = tag
+
     def idle(self, robot: str) -> bool:
         """Return whether ``robot`` has neither a running nor a queued order.
 

@@ -56,6 +56,7 @@ from auranav.planning.progress import Progress, ProgressMonitor
 from auranav.planning.schema_group import Handle, SchemaGroupClient
 from auranav.schemas.ids import SchemaId
 from auranav.schemas.messages import LegGoal, SchemaResult
+from auranav.schemas.traffic_advice import FOLLOW_SENDER
 from auranav.services.beacon import Waypoint
 
 _log = logging.getLogger(__name__)
@@ -135,6 +136,7 @@ class PlanSequencer:
         self._replans = 0
         self._escapes_on_leg = 0
         self._queue_factor = 1.0
+        self._follow_factor = 1.0
         self._pending_descend: tuple[int, int] | None = None  # (next leg index, fork tag)
         self._permit_call: Future[PermitAnswer] | None = None
         self._monitor = ProgressMonitor(config.stall_window_s, config.stall_distance_m)
@@ -241,7 +243,7 @@ class PlanSequencer:
             start_tag=leg.start_tag if leg else -1,
             end_tag=leg.end_tag if leg else -1,
             target_tag=self.plan.target_tag if self.plan else -1,
-            hold=self.hold or ("queue" if self._queued() else ""),
+            hold=self.hold or self._waiting_hold(),
             detail=self.detail,
             stamp_s=self.bus.clock.now_s(),
         )
@@ -454,7 +456,7 @@ class PlanSequencer:
         now = self.bus.clock.now_s()
         fix = self._pose.fresh(self.config.pose_max_age_s)
         position = (fix.pose.x_m, fix.pose.y_m) if fix is not None else None
-        waiting = bool(self.hold) or self._queued() or self._pending_descend is not None
+        waiting = bool(self.hold or self._waiting_hold()) or self._pending_descend is not None
         verdict = self._monitor.observe(now, position, waiting=waiting)
         if verdict is not Progress.STALLED:
             return
@@ -529,8 +531,32 @@ class PlanSequencer:
             self._publish_state()
 
     def _on_feedback(self, message: Feedback) -> None:
-        if message.sender == SchemaId.WAIT_FOR_OBSTACLE.value and message.recipient is None:
+        if message.recipient is not None:
+            return
+        before = self._waiting_hold()
+        if message.sender == SchemaId.WAIT_FOR_OBSTACLE.value:
             self._queue_factor = message.factor
+        elif message.sender == FOLLOW_SENDER:
+            self._follow_factor = message.factor
+        else:
+            return
+        if self._bus is not None and self._waiting_hold() != before:
+            self._publish_state()
+
+    @property
+    def waiting(self) -> str:
+        """Why the robot waits now ("" if it may drive): a hold, ``queue`` or ``following``."""
+        return self.hold or self._waiting_hold()
+
+    def _waiting_hold(self) -> str:
+        """Why the robot waits in traffic ("" if it does not): queued, or following."""
+        if self._bus is None:
+            return ""
+        if self._queued():
+            return "queue"
+        if self._follow_factor < 1.0 and SchemaId.AVOID_OBSTACLE in self.schemas.active:
+            return "following"
+        return ""
 
     def _publish_state(self) -> None:
         self._state_pub.publish(self.plan_state())

@@ -38,7 +38,8 @@ from auranav.planning.mission_planner import MissionPlanner
 from auranav.planning.path_sequencer import PathSequencer
 from auranav.planning.plan_sequencer import PlanSequencer
 from auranav.planning.progress import Progress, ProgressMonitor
-from auranav.planning.traffic import TrafficManager, serve_traffic, traffic_map_from_graph
+from auranav.planning.traffic_manager import TrafficManager, serve_traffic
+from auranav.planning.traffic_map import traffic_map_from_graph
 from auranav.planning.world_topology import WorldTopology
 from auranav.runtime.node_host import NodeHost
 from auranav.runtime.order_store import OrderStore
@@ -357,6 +358,7 @@ def _planner(host: NodeHost, scenario: Scenario, data_dir: Path) -> PlannerParts
     robots = [robot.name for robot in scenario.robots]
     traffic = TrafficManager(traffic_map_from_graph(graph), TrafficConfig(), bus.clock)
     traffic.attach(bus, robots)
+    traffic.add_to(executor)
     serve_traffic(bus, traffic)
     store = OrderStore.in_directory(data_dir)
     locations, lost = PersistentMissionPlanner.start_locations(store, bus.clock.now_s())
@@ -390,6 +392,7 @@ def _planner(host: NodeHost, scenario: Scenario, data_dir: Path) -> PlannerParts
         guards[robot.name] = guard
         host.declare_alive(ComponentId(robot.name, "plan_sequencer"))
     planner.add_to(executor)
+    traffic.abort_robot = lambda robot, reason: sequencers[robot].abort(reason)
     mission = PersistentMissionPlanner(planner, store)
     mission.serve(bus)
     mission.restore()

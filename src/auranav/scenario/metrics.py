@@ -385,6 +385,73 @@ class LoopCoordinate:
         return self._s[i], d
 
 
+@dataclass(frozen=True)
+class Pass:
+    """One overtake on the transit loop.
+
+    Parameters
+    ----------
+    passer, passed : str
+        Robot names.
+    time_s : float
+        When the passer drew level (``s_A - s_B`` changed sign), seconds.
+    offset_m : float
+        Largest distance of the passer from the loop's centre line while the two were within
+        ``OVERTAKE_NEAR_M`` of each other along it, metres.
+    """
+
+    passer: str
+    passed: str
+    time_s: float
+    offset_m: float
+
+
+def passes(tracks: Sequence[Track], loop: LoopCoordinate) -> list[Pass]:
+    """Return the overtakes (see the module docstring) with the passer's largest offset.
+
+    Parameters
+    ----------
+    tracks : sequence of Track
+        Every robot's log.
+    loop : LoopCoordinate
+        The transit loop.
+
+    Returns
+    -------
+    list of Pass
+        In time order.
+    """
+    grid = _common_grid(tracks)
+    if grid is None:
+        return []
+    times, xy = grid
+    n = xy.shape[1]
+    s = np.empty(xy.shape[:2])
+    off = np.empty(xy.shape[:2])
+    for r in range(n):
+        s[:, r], off[:, r] = loop.locate(xy[:, r])
+    on = off <= LOOP_BAND_M
+    length = loop.length_m
+    out = []
+    for a in range(n):
+        for b in range(n):
+            if a == b:
+                continue
+            rel = (s[:, a] - s[:, b] + length / 2) % length - length / 2
+            both = on[:, a] & on[:, b] & (np.abs(rel) < OVERTAKE_NEAR_M)
+            cross = (rel[:-1] < 0) & (rel[1:] >= 0) & both[:-1] & both[1:]
+            for k in np.flatnonzero(cross).tolist():
+                lo, hi = k, k + 1
+                while lo > 0 and both[lo - 1]:
+                    lo -= 1
+                while hi < len(both) - 1 and both[hi + 1]:
+                    hi += 1
+                offset = float(off[lo : hi + 1, a].max())
+                out.append(Pass(tracks[a].robot, tracks[b].robot, float(times[k + 1]), offset))
+    out.sort(key=lambda item: item.time_s)
+    return out
+
+
 def overtakes(tracks: Sequence[Track], loop: LoopCoordinate) -> list[tuple[str, str, float]]:
     """Return the overtakes (see the module docstring) as (passer, passed, time_s).
 
@@ -400,26 +467,4 @@ def overtakes(tracks: Sequence[Track], loop: LoopCoordinate) -> list[tuple[str, 
     list of (str, str, float)
         In time order.
     """
-    grid = _common_grid(tracks)
-    if grid is None:
-        return []
-    times, xy = grid
-    n = xy.shape[1]
-    s = np.empty(xy.shape[:2])
-    on = np.empty(xy.shape[:2], dtype=bool)
-    for r in range(n):
-        s[:, r], d = loop.locate(xy[:, r])
-        on[:, r] = d <= LOOP_BAND_M
-    length = loop.length_m
-    out = []
-    for a in range(n):
-        for b in range(n):
-            if a == b:
-                continue
-            rel = (s[:, a] - s[:, b] + length / 2) % length - length / 2
-            both = on[:, a] & on[:, b] & (np.abs(rel) < OVERTAKE_NEAR_M)
-            cross = (rel[:-1] < 0) & (rel[1:] >= 0) & both[:-1] & both[1:]
-            for k in np.flatnonzero(cross).tolist():
-                out.append((tracks[a].robot, tracks[b].robot, float(times[k + 1])))
-    out.sort(key=lambda item: item[2])
-    return out
+    return [(p.passer, p.passed, p.time_s) for p in passes(tracks, loop)]

@@ -20,7 +20,7 @@ from __future__ import annotations
 import logging
 import math
 from collections import deque
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -29,18 +29,20 @@ from auranav.planning.messages import OrderReport, OrderStatus
 from auranav.planning.mission_planner import MissionPlanner, order_leg_keys
 from auranav.planning.path_sequencer import PathSequencer, PlanningError
 from auranav.planning.plan_sequencer import PlanSequencer
-from auranav.planning.traffic import TrafficManager, serve_traffic, traffic_map_from_graph
+from auranav.planning.traffic_manager import TrafficManager, serve_traffic
+from auranav.planning.traffic_map import traffic_map_from_graph
 from auranav.planning.world_topology import WorldTopology
+from auranav.scenario.fleet_activity import FleetActivity, activity_of
 from auranav.scenario.metrics import (
     LegInterval,
     LoopCoordinate,
     cross_track,
     min_separation_m,
-    overtakes,
+    passes,
     queue_waits,
 )
 from auranav.scenario.sim_rig import ProgressBar, SimRig
-from auranav.scenario.spec import Scenario
+from auranav.scenario.spec import Scenario, nominal_speed_mps
 from auranav.scenario.summary import OrderRecord, RunSummary
 from auranav.schemas.controller import SchemaController
 from auranav.services.beacon import Beacon, serve_beacon
@@ -61,6 +63,8 @@ START_ON_STATION_M = 0.02
 """A robot starting this close to a station tag starts on that station."""
 PARK_CHECK_HZ = 1.0
 """Rate at which robots without orders are checked for parking."""
+ACTIVITY_HZ = 5.0
+"""Rate at which each robot's activity (moving, following, ...) is sampled."""
 PARKERS_PER_STATION = 2
 """Most robots parked on one one-way station's side track (one on it, one waiting behind)."""
 
@@ -119,10 +123,12 @@ class FleetRun:
         serve_beacon(bus, Beacon(self.topology))
         self.path_sequencer = PathSequencer(self.topology)
         config = planning or PlanningConfig(time_limit_s=scenario.time_limit_s)
-        self.traffic = TrafficManager(
-            traffic_map_from_graph(self.graph), traffic or TrafficConfig(), bus.clock
+        traffic_config = traffic or replace(
+            TrafficConfig(), nominal_speed_mps=nominal_speed_mps(scenario.schema_config)
         )
+        self.traffic = TrafficManager(traffic_map_from_graph(self.graph), traffic_config, bus.clock)
         self.traffic.attach(bus, [robot.name for robot in scenario.robots])
+        self.traffic.add_to(executor)
         serve_traffic(bus, self.traffic)
         self.mission = MissionPlanner(self.path_sequencer, bus.clock, config)
         self._starts = {robot.name: self._start_location(robot) for robot in scenario.robots}
@@ -161,8 +167,11 @@ class FleetRun:
             self.mission.add_robot(sequencer, self._starts[robot.name])
             self._legs[robot.name] = _LegLog(robot.name)
         self.mission.add_to(executor)
+        self.traffic.abort_robot = lambda robot, reason: self.sequencers[robot].abort(reason)
         executor.add(self._watch_legs, rate_hz=50.0, name="leg-watch")
         executor.add(self.park_idle, rate_hz=PARK_CHECK_HZ, name="parking")
+        self.activity = FleetActivity(self.sequencers)
+        executor.add(self._sample_activity, rate_hz=ACTIVITY_HZ, name="activity")
         self.records: list[OrderRecord] = []
         self._pending: dict[str, deque[tuple[str, OrderRecord]]] = {}
         self._running: dict[str, OrderRecord] = {}  # robot -> its scenario order now open
@@ -171,6 +180,7 @@ class FleetRun:
         self._reports: dict[int, OrderRecord] = {}
         self._open: dict[int, OrderReport] = {}
         self._parking: dict[str, int] = {}  # robot -> station tag it parks on (order running)
+        self._lost: set[str] = set()  # robots whose order failed: re-localised before the next
         self.parked: dict[str, str] = {}
         """Where each robot without orders stands, and why (for humans)."""
         self.mission.on_report.append(self._on_report)
@@ -254,9 +264,34 @@ class FleetRun:
             record.start_s = report.started_s
         if report.ended_s >= 0:
             record.end_s = report.ended_s
+        if report.status is OrderStatus.FAILED and report.started_s >= 0:
+            self._lost.add(report.robot)  # it stands where it failed, not at its last tag
         if report.status.terminal and self._running.get(report.robot) is record:
             del self._running[report.robot]
             self._ready_s[report.robot] = self.rig.clock.now_s() + self.scenario.dwell_s
+
+    def _sample_activity(self) -> None:
+        self.activity.sample(
+            self.rig.clock.now_s(),
+            {
+                name: activity_of(seq.busy, seq.waiting if seq.busy else "")
+                for name, seq in self.sequencers.items()
+            },
+        )
+
+    @property
+    def run_time_limit_s(self) -> float:
+        """The run's time limit: the scenario's per order, times the most orders of one robot.
+
+        Every order keeps the scenario's ``time_limit_s`` from its start; the run as a whole
+        may last that long for each order of its busiest robot, so a full line shows up as
+        lower throughput, not as orders cut by the clock. The run still ends as soon as every
+        order has ended.
+        """
+        per_robot: dict[str, int] = {}
+        for order in self.scenario.orders:
+            per_robot[order.robot] = per_robot.get(order.robot, 0) + 1
+        return self.scenario.time_limit_s * max((1, *per_robot.values()))
 
     # --- running --------------------------------------------------------------------------------
 
@@ -288,6 +323,7 @@ class FleetRun:
         now = self.rig.clock.now_s()
         for robot, pending in self._pending.items():
             while pending and robot not in self._running and now >= self._ready_s.get(robot, 0.0):
+                self._relocate(robot)
                 to, record = pending.popleft()
                 self._running[robot] = record
                 report = self.mission.submit(robot, to)
@@ -297,6 +333,26 @@ class FleetRun:
     def orders_ended(self) -> bool:
         """Return whether every scenario order has ended (parking moves do not count)."""
         return all(record.status in ("succeeded", "failed") for record in self.records)
+
+    def _relocate(self, robot: str) -> None:
+        """Plan a robot whose order failed from its live pose, if it stands on the loop.
+
+        Its last waypoint may lie well behind it (it failed between tags); a start mark at
+        its pose makes the next plan start where it stands. Off the loop (a side track, out of
+        the band) it keeps its last waypoint.
+        """
+        if robot not in self._lost or not self.mission.idle(robot):
+            return
+        self._lost.discard(robot)
+        pose = self.traffic.pose(robot)
+        if pose is None:
+            return
+        x, y, heading = pose
+        _, off = self.traffic.map.loop_position((x, y))
+        if off > self.traffic.config.on_loop_m:
+            _log.info("%s failed off the loop at (%.2f, %.2f): not re-localised", robot, x, y)
+            return
+        self.mission.relocate(robot, self.topology.add_start_pose(x, y, heading))
 
     def park_idle(self) -> None:
         """Send robots without orders off spurs and off stations that other orders need.
@@ -311,21 +367,30 @@ class FleetRun:
         """
         traffic_map = self.traffic.map
         for name in self.mission.robots:
-            at = self.mission.location(name)
             busy = not self.mission.idle(name) or self._pending.get(name)
-            if busy or name in self._parking or at is None:
+            if busy or name in self._parking:
+                continue
+            failed = name in self._lost
+            self._relocate(name)
+            at = self.mission.location(name)
+            if at is None:
                 continue
             info = self.topology.tags.get(at)
-            if info is None or info.role is not TagRole.STATION:
+            if info is None or (info.role is not TagRole.STATION and not failed):
                 continue
             needed = self._needed()
             self.traffic.needed_stations = needed
-            choice = self.traffic.parking(name, at, needed)
-            station = self.path_sequencer.station_name(at)
-            if choice.stay:
-                self.parked[name] = choice.reason
-                continue
-            why = "a spur" if self._spur(at) else "needed by another order"
+            if info.role is TagRole.STATION:
+                choice = self.traffic.parking(name, at, needed)
+                station = self.path_sequencer.station_name(at)
+                if choice.stay:
+                    self.parked[name] = choice.reason
+                    continue
+                why = "a spur" if self._spur(at) else "needed by another order"
+            else:
+                pose = self.traffic.position(name) or (math.nan, math.nan)
+                station = f"({pose[0]:.2f}, {pose[1]:.2f})"
+                why = "where its order failed"
             users: dict[int, int] = {}
             for other in self.mission.robots:
                 where = self._parking_target(other)
@@ -333,7 +398,9 @@ class FleetRun:
                     where = self.mission.location(other)
                 if where is not None and other != name:
                     users[where] = users.get(where, 0) + 1
-            here, _ = traffic_map.loop_position(traffic_map.tags_m[at])
+            here, _ = traffic_map.loop_position(
+                traffic_map.tags_m.get(at) or self.traffic.position(name) or (0.0, 0.0)
+            )
             free = [
                 track
                 for track in traffic_map.side_tracks
@@ -418,10 +485,11 @@ class FleetRun:
         RunSummary
         """
         self.submit_orders()
-        bar = ProgressBar(self.scenario.time_limit_s, self.scenario.name) if progress else None
+        limit_s = self.run_time_limit_s
+        bar = ProgressBar(limit_s, self.scenario.name) if progress else None
         timing = self.rig.run(
             self.orders_ended,
-            time_limit_s=self.scenario.time_limit_s,
+            time_limit_s=limit_s,
             video=video,
             video_period_s=video_period_s,
             states=self.states,
@@ -430,10 +498,7 @@ class FleetRun:
         now = self.rig.clock.now_s()
         for record in self.records:
             if record.status in ("queued", "running"):
-                record.reason = (
-                    f"scenario time limit of {self.scenario.time_limit_s:g} s reached "
-                    f"while {record.status}"
-                )
+                record.reason = f"run time limit of {limit_s:g} s reached while {record.status}"
                 if record.status == "running":
                     record.end_s = now
                 record.status = "failed"
@@ -462,6 +527,7 @@ class FleetRun:
                 end = record.end_s if math.isfinite(record.end_s) else sim_time_s
                 busy.setdefault(record.robot, []).append((record.start_s, end))
         loop = LoopCoordinate(concatenate(self.graph.graph, list(self.graph.loop)))
+        overtake_list = passes(tracks, loop)
         config = self.scenario.sim.config
         noise = config.noise
         perception = self.scenario.schema_config.perception
@@ -489,7 +555,12 @@ class FleetRun:
             collisions=len(self.rig.driver.events),
             min_separation_m=min_separation_m(tracks),
             queue_waits=len(queue_waits(tracks, busy)),
-            overtakes=len(overtakes(tracks, loop)),
+            overtakes=len(overtake_list),
+            passes=overtake_list,
+            activity=self.activity.seconds,
+            parked=dict(self.parked),
+            time_limit_s=self.run_time_limit_s,
+            deadlocks=self.traffic.wait_for.counts(),
             sim_time_s=sim_time_s,
             wall_time_s=wall_time_s,
             pose_source=pose,

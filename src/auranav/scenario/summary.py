@@ -6,7 +6,8 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-from auranav.scenario.metrics import POSE_SOURCE
+from auranav.scenario.fleet_activity import ACTIVITIES
+from auranav.scenario.metrics import POSE_SOURCE, Pass
 
 
 @dataclass
@@ -72,6 +73,19 @@ class RunSummary:
         The simulator's noise settings in one line.
     rates : str
         Control and simulation rates in one line.
+    events : list of dict
+        The simulator's collision events.
+    passes : list of Pass
+        Every overtake on the loop, with the passer's largest offset from the centre line.
+    activity : dict
+        Robot -> seconds ``moving``, ``following``, ``queued``, ``held``, ``parked``
+        (:mod:`auranav.scenario.fleet_activity`).
+    parked : dict
+        Robot -> where it parked when it had no more orders, and why.
+    time_limit_s : float
+        The run's time limit (it grows with the orders; NaN if not stated).
+    deadlocks : dict
+        Wait-for cycles ``detected`` and ``resolved`` by the traffic manager.
     """
 
     scenario: str
@@ -86,6 +100,32 @@ class RunSummary:
     noise: str = ""
     rates: str = ""
     events: list[dict[str, Any]] = field(default_factory=list)
+    passes: list[Pass] = field(default_factory=list)
+    activity: dict[str, dict[str, float]] = field(default_factory=dict)
+    parked: dict[str, str] = field(default_factory=dict)
+    time_limit_s: float = math.nan
+    deadlocks: dict[str, int] = field(default_factory=dict)
+
+    @property
+    def succeeded(self) -> int:
+        """Orders that succeeded."""
+        return sum(o.status == "succeeded" for o in self.orders)
+
+    @property
+    def throughput_per_h(self) -> float:
+        """Orders succeeded per hour of simulated time (NaN for a run of no time)."""
+        return 3600.0 * self.succeeded / self.sim_time_s if self.sim_time_s > 0 else math.nan
+
+    @property
+    def largest_pass_offset_m(self) -> float:
+        """Largest offset from the loop's centre line of any pass (0 without passes)."""
+        return max((p.offset_m for p in self.passes), default=0.0)
+
+    @property
+    def worst_mean_xte_mm(self) -> float:
+        """Worst per-order mean cross-track error (NaN without a measured order)."""
+        values = [o.mean_xte_mm for o in self.orders if math.isfinite(o.mean_xte_mm)]
+        return max(values) if values else math.nan
 
     @property
     def real_time_factor(self) -> float:
@@ -122,6 +162,27 @@ class RunSummary:
             "min_separation_m": _num(self.min_separation_m, 4),
             "queue_waits": self.queue_waits,
             "overtakes": self.overtakes,
+            "passes": {
+                "count": len(self.passes),
+                "largest_offset_m": _num(self.largest_pass_offset_m, 4),
+                "list": [
+                    {
+                        "passer": p.passer,
+                        "passed": p.passed,
+                        "time_s": _num(p.time_s, 2),
+                        "offset_m": _num(p.offset_m, 4),
+                    }
+                    for p in self.passes
+                ],
+            },
+            "deadlocks": dict(self.deadlocks),
+            "throughput_orders_per_h": _num(self.throughput_per_h, 2),
+            "activity_s": {
+                robot: {k: round(v, 1) for k, v in times.items()}
+                for robot, times in self.activity.items()
+            },
+            "parked": dict(self.parked),
+            "time_limit_s": _num(self.time_limit_s, 1),
             "sim_time_s": _num(self.sim_time_s, 2),
             "wall_time_s": _num(self.wall_time_s, 2),
             "real_time_factor": _num(self.real_time_factor, 2),
@@ -154,15 +215,28 @@ class RunSummary:
             lines.append(
                 "  ".join(c.ljust(w) for c, w in zip(r[:-1], widths, strict=True)) + "  " + r[-1]
             )
-        ok = sum(o.status == "succeeded" for o in self.orders)
+        ok = self.succeeded
+        detected = self.deadlocks.get("detected", 0)
+        resolved = self.deadlocks.get("resolved", 0)
         lines += [
-            f"orders succeeded: {ok}/{len(self.orders)}",
+            f"orders succeeded: {ok}/{len(self.orders)}   throughput "
+            f"{_fmt(self.throughput_per_h, 1)} orders/h   run time limit "
+            f"{_fmt(self.time_limit_s, 0)} s",
             f"collisions: {self.collisions}   min separation: {_fmt(self.min_separation_m, 3)} m   "
-            f"queue waits: {self.queue_waits}   overtakes: {self.overtakes}",
+            f"queue waits: {self.queue_waits}   overtakes: {self.overtakes} (largest offset "
+            f"{1000 * self.largest_pass_offset_m:.0f} mm)   wait-for cycles: {detected} "
+            f"detected, {resolved} resolved",
             f"sim time {self.sim_time_s:.1f} s, wall time {self.wall_time_s:.1f} s, "
             f"real-time factor {self.real_time_factor:.1f}x",
             f"cross-track error from the {POSE_SOURCE}; controllers' pose: {self.pose_source}",
         ]
+        if self.activity:
+            lines.append("robot time (s): " + "  ".join(f"{a}" for a in ACTIVITIES))
+            for robot, times in self.activity.items():
+                cells = "  ".join(f"{a} {times.get(a, 0.0):.0f}" for a in ACTIVITIES)
+                lines.append(f"  {robot}: {cells}")
+        for robot, where in self.parked.items():
+            lines.append(f"parked {robot}: {where}")
         if self.noise:
             lines.append(f"noise: {self.noise}")
         if self.rates:

@@ -29,6 +29,17 @@ blocked
     well inside the order's time limit (and before its stall monitor would call it a stall).
     Standing still while someone inhibits this schema (a traffic hold) is a wait, not counted.
 
+car-following (``follow``)
+    Other robots are traffic, not obstacles. The traffic manager advises every robot on the
+    loop (``/R/traffic``, :class:`~auranav.schemas.traffic_advice.TrafficAdvice`): the robot
+    ahead in its lane, the gap along the loop, and whether what stands ahead may be passed
+    (it stood still or drove slowly on its own for a while, and the passing side is clear).
+    While the advice forbids a pass and no pass is under way (no side committed), the schema
+    emits no vector and scales every schema's output through ``/R/feedback`` (sender
+    ``following``) by a factor from the gap (the nearer of the front pair's reading and the
+    advice's gap): the robot follows at a headway and stands behind a robot that stands.
+    With a pass allowed, or without an advice (no traffic manager), it steers round as below.
+
 Guard and blocked test live here rather than as a stop-only wait-for-obstacle in the transit
 group, so the plan's schema groups stay the thesis's, and a robot that is blocked is reported as
 blocked (the plan sequencer would count a wait-for-obstacle stop as a queue, and the order would
@@ -38,6 +49,7 @@ only fail at its time limit).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 from auranav.amiro.ring_sensor import ring_distance_at
 from auranav.bus import topics
@@ -50,9 +62,17 @@ from auranav.schemas.motor_schema import MotorSchema
 from auranav.schemas.obstacle_gate import ObstacleGate
 from auranav.schemas.perception import get_ring_values
 from auranav.schemas.status import Status
+from auranav.schemas.traffic_advice import (
+    FOLLOW_SENDER,
+    NO_LEADER,
+    TrafficAdvice,
+    traffic_advice_topic,
+)
 
 YIELD_STEP = 0.02
 """Smallest change of the yield factor that is sent again (fewer feedback messages)."""
+FOLLOW_STEP = 0.05
+"""The follow factor is sent in steps of this size (fewer feedback messages)."""
 
 
 class AvoidObstacle(MotorSchema):
@@ -85,6 +105,11 @@ class AvoidObstacle(MotorSchema):
         self._gates = [ObstacleGate(guard) for guard in self.config.avoid_obstacle.guards]
         self._side = PassingSide(self.config.avoid_obstacle)
         self._yield_factor = 1.0
+        self._advice = bus.latest(traffic_advice_topic(self.robot), TrafficAdvice)
+        self._follow_factor = 1.0
+        self._latched = False
+        self.following = ""
+        """The robot followed now ("" while free or passing)."""
 
     @property
     def blocked(self) -> bool:
@@ -100,6 +125,39 @@ class AvoidObstacle(MotorSchema):
         recipient = SchemaId.STAY_ON_PATH.value
         self._feedback.publish(Feedback(self.name, recipient, factor, self.now_s()))
 
+    def _send_follow(self, factor: float) -> None:
+        if factor == self._follow_factor:
+            return
+        self._follow_factor = factor
+        self._feedback.publish(Feedback(FOLLOW_SENDER, None, factor, self.now_s()))
+
+    def _follow_advice(self) -> TrafficAdvice | None:
+        """Return the advice to follow under, None when the robot may steer round."""
+        cfg = self.config.avoid_obstacle
+        if not cfg.follow or self._side.side != 0.0:
+            return None  # no car-following, or a pass is under way: finish it
+        advice = self._advice.fresh(cfg.advice_max_age_s)
+        if advice is None or advice.may_pass:
+            return None
+        return advice
+
+    def _follow(self, advice: TrafficAdvice, ticks: Sequence[float]) -> None:
+        """Set the follow factor from the gap ahead (front pair and the advice)."""
+        cfg = self.config.avoid_obstacle
+        nearest = max(ticks[3], ticks[4])
+        gap = ring_distance_at(nearest) if nearest > cfg.offset_ticks else math.inf
+        if advice.leader != NO_LEADER:
+            gap = min(gap, advice.gap_m)
+        span = cfg.follow_free_gap_m - cfg.follow_stop_gap_m
+        share = min(1.0, max(0.0, (gap - cfg.follow_stop_gap_m) / span))
+        factor = min(1.0, math.floor(share / FOLLOW_STEP + 1e-9) * FOLLOW_STEP)
+        self._send_follow(factor)
+        self.following = advice.leader or "an obstacle"
+        gap_text = f"{gap:.3f} m" if math.isfinite(gap) else "clear"
+        self.feedback_message = (
+            f"following {self.following} ({advice.reason}): gap {gap_text}, speed x{factor:.2f}"
+        )
+
     def initialise(self) -> None:
         """Open the guard; no side chosen; full stay-on-path; no blockage yet."""
         for gate in self._gates:
@@ -108,6 +166,9 @@ class AvoidObstacle(MotorSchema):
         self._send_yield(1.0)
         self._still_since_s: float | None = None
         self._still_at = (0.0, 0.0)
+        self._send_follow(1.0)
+        self._latched = False
+        self.following = ""
 
     def _blocked_for_s(self, seen: bool, position: tuple[float, float], now_s: float) -> float:
         """Return how long the robot has stood still facing something (0 if not)."""
@@ -136,6 +197,19 @@ class AvoidObstacle(MotorSchema):
         held = False
         for gate in self._gates:  # every gate sees every reading (no short-circuit)
             held = gate.update(ticks, reading.stamp_s) or held
+        advice = self._follow_advice()
+        if advice is not None:
+            self._follow(advice, ticks)
+            self._still_since_s = None  # standing behind traffic is a wait, never "blocked"
+            if held:
+                self.output, self.output_kind = (0.0, 0.0), ActionKind.INTERRUPT
+                self._latched = True
+            elif self._latched:  # a common action releases move-robot's latch
+                self.output, self._latched = (0.0, 0.0), False
+            return Status.RUNNING
+        self._send_follow(1.0)
+        self.following = ""
+        self._latched = held
         side = self._side.update(ticks, reading.stamp_s)
         near = max(ring_activation(ticks[i], cfg) for i in FRONT_RING_SENSORS)
         still_s = self._blocked_for_s(held or near > 0.0, (pose.x_m, pose.y_m), self.now_s())
@@ -182,3 +256,5 @@ class AvoidObstacle(MotorSchema):
             gate.reset()
         self._side.reset()
         self._send_yield(1.0)
+        self._send_follow(1.0)
+        self.following = ""

@@ -281,6 +281,20 @@ class AvoidObstacleConfig:
         side eq. 6.1 points to says where the obstacle is, not the reading noise).
     commit_release_s : float
         Seconds of clear front readings after which the side is free again.
+    follow : bool
+        Other robots are traffic: with a fresh ``/R/traffic`` advice that does not allow a pass
+        (:class:`~auranav.schemas.traffic_advice.TrafficAdvice`), the schema does not steer
+        round what is ahead but follows it: it scales every schema's output (factor on
+        ``/R/feedback`` from sender ``following``) by
+        ``clip((gap - follow_stop_gap_m) / (follow_free_gap_m - follow_stop_gap_m), 0, 1)``, the
+        gap being the nearer of the front pair's reading and the advice's gap along the loop.
+        Without an advice (no traffic manager) it steers round everything, as before.
+    follow_stop_gap_m : float
+        Free gap (surface to surface) at which a follower stands, metres.
+    follow_free_gap_m : float
+        Free gap from which a follower drives at full speed, metres (inside the ring's range).
+    advice_max_age_s : float
+        Oldest advice that counts, seconds.
     period_s : float
         Tick period, in seconds.
     """
@@ -302,10 +316,20 @@ class AvoidObstacleConfig:
     commit_side: bool = True
     commit_activation: float = 0.3
     commit_release_s: float = 0.5
+    follow: bool = True
+    follow_stop_gap_m: float = 0.07
+    follow_free_gap_m: float = 0.16
+    advice_max_age_s: float = 0.5
     period_s: float = 0.01
 
     def __post_init__(self) -> None:
         _positive(self, "alpha_2_mps", "phi_inner_rad", "period_s", "full_scale_ticks")
+        _positive(self, "follow_stop_gap_m", "follow_free_gap_m", "advice_max_age_s")
+        if self.follow_free_gap_m <= self.follow_stop_gap_m:
+            raise InputError(
+                "AvoidObstacleConfig.follow_free_gap_m must exceed follow_stop_gap_m, got "
+                f"{self.follow_free_gap_m} <= {self.follow_stop_gap_m}"
+            )
         _non_negative(self, "forward_mps", "offset_ticks")
         if self.full_scale_ticks <= self.offset_ticks:
             raise InputError(

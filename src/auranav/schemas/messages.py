@@ -7,6 +7,7 @@ from typing import ClassVar
 
 from auranav.bus.messages import Message
 from auranav.schemas.path_curvature import PathCurvature
+from auranav.schemas.traffic_advice import TrafficAdvice
 from auranav.services.beacon import Waypoint
 
 
@@ -81,5 +82,6 @@ SCHEMA_MESSAGE_TYPES: tuple[type[Message], ...] = (
     SchemaFeedback,
     SchemaResult,
     PathCurvature,
+    TrafficAdvice,
 )
 """Message types the schema layer adds to the bus registry."""
