@@ -268,6 +268,10 @@ class RunResult:
         SHA-256 of the CSV tracking log (``""`` for a ``"sim"`` run).
     tracking_rows : int
         Rows in it.
+    fleet : dict
+        Fleet figures of a ``"stack"`` run, where the checkout reports them: ``passes``
+        (count, largest offset), ``deadlocks`` (wait-for cycles), ``throughput_orders_per_h``,
+        ``activity_s`` (per robot), ``time_limit_s``.
     """
 
     spec: RunSpec
@@ -282,6 +286,7 @@ class RunResult:
     collisions: int = 0
     tracking_sha256: str = ""
     tracking_rows: int = 0
+    fleet: dict[str, Any] = field(default_factory=dict)
 
     @property
     def real_time_factor(self) -> float:
@@ -459,6 +464,12 @@ def _child(spec: RunSpec) -> dict[str, Any]:
             collisions=summary.collisions,
             tracking_sha256=hashlib.sha256(data).hexdigest(),
             tracking_rows=data.count(b"\n") - 1,
+            fleet={
+                key: value
+                for key, value in summary.to_json().items()
+                if key
+                in ("passes", "deadlocks", "throughput_orders_per_h", "activity_s", "time_limit_s")
+            },
             orders=[
                 asdict(
                     OrderOutcome(

@@ -6,9 +6,10 @@ schema controller (the five motor schemas at their preset rates) and a plan sequ
 (10 Hz), the mission planner (10 Hz) holding every order, and the fleet's traffic manager
 (``/traffic/permit``: one robot per two-way spur, merges yield to transit traffic). A robot that
 starts on the loop between tags is routed from its pose (a start mark of the topology). A robot
-left without orders on a spur or on a station another order needs parks on a free one-way side
-loop's station (:meth:`FleetRun.park_idle`, 1 Hz). The run ends when every scenario order has
-ended or at the scenario's time limit (orders still open then fail with that reason). A seed
+left without orders on a spur or on a station another order needs, or whose order failed, parks
+on a free one-way side loop's station (:class:`~auranav.planning.parking.FleetParking`, 1 Hz).
+The run ends when every scenario order has ended or at the run's time limit (the scenario's per
+order times the most orders of one robot; orders still open then fail with that reason). A seed
 gives one run.
 
 Figures come from :mod:`auranav.scenario.metrics` on the noise-free tracking log; the leg being
@@ -25,8 +26,9 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from auranav.planning.config import PlanningConfig, TrafficConfig
-from auranav.planning.messages import OrderReport, OrderStatus
+from auranav.planning.messages import OrderReport
 from auranav.planning.mission_planner import MissionPlanner, order_leg_keys
+from auranav.planning.parking import FleetParking
 from auranav.planning.path_sequencer import PathSequencer, PlanningError
 from auranav.planning.plan_sequencer import PlanSequencer
 from auranav.planning.traffic_manager import TrafficManager, serve_traffic
@@ -47,7 +49,6 @@ from auranav.scenario.summary import OrderRecord, RunSummary
 from auranav.schemas.controller import SchemaController
 from auranav.services.beacon import Beacon, serve_beacon
 from auranav.services.field_server import FieldServer, LegFields
-from auranav.services.topology import TagRole
 from auranav.sim.robot_spec import RobotSpec
 from auranav.sim.tracking_log import TrackingLog
 from auranav.types import Points
@@ -65,8 +66,6 @@ PARK_CHECK_HZ = 1.0
 """Rate at which robots without orders are checked for parking."""
 ACTIVITY_HZ = 5.0
 """Rate at which each robot's activity (moving, following, ...) is sampled."""
-PARKERS_PER_STATION = 2
-"""Most robots parked on one one-way station's side track (one on it, one waiting behind)."""
 
 
 @dataclass
@@ -169,7 +168,6 @@ class FleetRun:
         self.mission.add_to(executor)
         self.traffic.abort_robot = lambda robot, reason: self.sequencers[robot].abort(reason)
         executor.add(self._watch_legs, rate_hz=50.0, name="leg-watch")
-        executor.add(self.park_idle, rate_hz=PARK_CHECK_HZ, name="parking")
         self.activity = FleetActivity(self.sequencers)
         executor.add(self._sample_activity, rate_hz=ACTIVITY_HZ, name="activity")
         self.records: list[OrderRecord] = []
@@ -178,12 +176,15 @@ class FleetRun:
         self._ready_s: dict[str, float] = {}
         executor.add(self.feed_orders, rate_hz=10.0, name="orders")
         self._reports: dict[int, OrderRecord] = {}
-        self._open: dict[int, OrderReport] = {}
-        self._parking: dict[str, int] = {}  # robot -> station tag it parks on (order running)
-        self._lost: set[str] = set()  # robots whose order failed: re-localised before the next
-        self.parked: dict[str, str] = {}
-        """Where each robot without orders stands, and why (for humans)."""
         self.mission.on_report.append(self._on_report)
+        self.parking = FleetParking(
+            self.mission,
+            self.traffic,
+            self.topology,
+            scenario.time_limit_s,
+            has_more=lambda robot: bool(self._pending.get(robot)),
+        )
+        executor.add(self.parking.tick, rate_hz=PARK_CHECK_HZ, name="parking")
 
     # --- wiring helpers -------------------------------------------------------------------------
 
@@ -244,17 +245,6 @@ class FleetRun:
             )
 
     def _on_report(self, report: OrderReport) -> None:
-        if report.status.terminal:
-            self._open.pop(report.order_id, None)
-        else:
-            self._open[report.order_id] = report
-        self.traffic.needed_stations = self._needed()
-        if report.status.terminal and self._parking.get(report.robot) == report.order_id:
-            if report.status is OrderStatus.SUCCEEDED:
-                del self._parking[report.robot]  # parked; checked again if its station is needed
-            else:
-                self._parking[report.robot] = -1  # never retried
-                self.parked[report.robot] = f"parking failed: {report.reason}"
         record = self._reports.get(report.order_id)
         if record is None:
             return
@@ -264,8 +254,6 @@ class FleetRun:
             record.start_s = report.started_s
         if report.ended_s >= 0:
             record.end_s = report.ended_s
-        if report.status is OrderStatus.FAILED and report.started_s >= 0:
-            self._lost.add(report.robot)  # it stands where it failed, not at its last tag
         if report.status.terminal and self._running.get(report.robot) is record:
             del self._running[report.robot]
             self._ready_s[report.robot] = self.rig.clock.now_s() + self.scenario.dwell_s
@@ -278,6 +266,11 @@ class FleetRun:
                 for name, seq in self.sequencers.items()
             },
         )
+
+    @property
+    def parked(self) -> dict[str, str]:
+        """Where each robot without orders stands or parks, and why (for the run log)."""
+        return self.parking.parked
 
     @property
     def run_time_limit_s(self) -> float:
@@ -323,7 +316,7 @@ class FleetRun:
         now = self.rig.clock.now_s()
         for robot, pending in self._pending.items():
             while pending and robot not in self._running and now >= self._ready_s.get(robot, 0.0):
-                self._relocate(robot)
+                self.parking.relocate(robot)
                 to, record = pending.popleft()
                 self._running[robot] = record
                 report = self.mission.submit(robot, to)
@@ -333,130 +326,6 @@ class FleetRun:
     def orders_ended(self) -> bool:
         """Return whether every scenario order has ended (parking moves do not count)."""
         return all(record.status in ("succeeded", "failed") for record in self.records)
-
-    def _relocate(self, robot: str) -> None:
-        """Plan a robot whose order failed from its live pose, if it stands on the loop.
-
-        Its last waypoint may lie well behind it (it failed between tags); a start mark at
-        its pose makes the next plan start where it stands. Off the loop (a side track, out of
-        the band) it keeps its last waypoint.
-        """
-        if robot not in self._lost or not self.mission.idle(robot):
-            return
-        self._lost.discard(robot)
-        pose = self.traffic.pose(robot)
-        if pose is None:
-            return
-        x, y, heading = pose
-        _, off = self.traffic.map.loop_position((x, y))
-        if off > self.traffic.config.on_loop_m:
-            _log.info("%s failed off the loop at (%.2f, %.2f): not re-localised", robot, x, y)
-            return
-        self.mission.relocate(robot, self.topology.add_start_pose(x, y, heading))
-
-    def park_idle(self) -> None:
-        """Send robots without orders off spurs and off stations that other orders need.
-
-        The traffic manager decides whether a robot may stay (a one-way side loop's station no
-        running order goes to); otherwise the robot gets a parking order to such a station:
-        the nearest one ahead that nobody stands on or parks on, else the one with the fewest
-        robots (it then waits behind the robot standing there, on the side track, off the
-        loop; at most :data:`PARKERS_PER_STATION` robots per station). Robots on the loop stay
-        where they are (transit traffic overtakes them). When no station is left the robot
-        stays, and :attr:`parked` says so.
-        """
-        traffic_map = self.traffic.map
-        for name in self.mission.robots:
-            busy = not self.mission.idle(name) or self._pending.get(name)
-            if busy or name in self._parking:
-                continue
-            failed = name in self._lost
-            self._relocate(name)
-            at = self.mission.location(name)
-            if at is None:
-                continue
-            info = self.topology.tags.get(at)
-            if info is None or (info.role is not TagRole.STATION and not failed):
-                continue
-            needed = self._needed()
-            self.traffic.needed_stations = needed
-            if info.role is TagRole.STATION:
-                choice = self.traffic.parking(name, at, needed)
-                station = self.path_sequencer.station_name(at)
-                if choice.stay:
-                    self.parked[name] = choice.reason
-                    continue
-                why = "a spur" if self._spur(at) else "needed by another order"
-            else:
-                pose = self.traffic.position(name) or (math.nan, math.nan)
-                station = f"({pose[0]:.2f}, {pose[1]:.2f})"
-                why = "where its order failed"
-            users: dict[int, int] = {}
-            for other in self.mission.robots:
-                where = self._parking_target(other)
-                if where is None and other != name and self.mission.idle(other):
-                    where = self.mission.location(other)
-                if where is not None and other != name:
-                    users[where] = users.get(where, 0) + 1
-            here, _ = traffic_map.loop_position(
-                traffic_map.tags_m.get(at) or self.traffic.position(name) or (0.0, 0.0)
-            )
-            free = [
-                track
-                for track in traffic_map.side_tracks
-                if not track.two_way
-                and track.station_tag not in needed
-                and users.get(track.station_tag, 0) < PARKERS_PER_STATION
-            ]
-            if not free:
-                text = f"stays on {station} ({why}): no one-way station left to park on"
-                if self.parked.get(name) != text:
-                    _log.warning("%s %s", name, text)
-                self.parked[name] = text
-                continue
-            best = min(
-                free,
-                key=lambda t: (
-                    users.get(t.station_tag, 0),
-                    traffic_map.behind_m(
-                        here, traffic_map.loop_position(traffic_map.tags_m[t.descent_tag])[0]
-                    ),
-                    t.station_tag,
-                ),
-            )
-            self.traffic.unpark(name)
-            report = self.mission.submit(name, best.station_tag)
-            if report.status is OrderStatus.FAILED:
-                self._parking[name] = -1  # never retried
-                self.parked[name] = f"stays on {station}: parking failed ({report.reason})"
-                continue
-            self._parking[name] = report.order_id
-            self.parked[name] = f"parks on {best.station} ({station} is {why})"
-            if users.get(best.station_tag, 0):
-                self.parked[name] += ", behind the robot standing there"
-
-    def _parking_target(self, robot: str) -> int | None:
-        order_id = self._parking.get(robot, -1)
-        if order_id < 0:
-            return None
-        return self.mission.status(order_id).target_tag
-
-    def _needed(self) -> set[int]:
-        """Return the station tags that running transport orders go to.
-
-        Queued orders do not count (a robot parked on such a station leaves when the order
-        starts, checked every second, long before the other robot arrives), nor do parking
-        orders (a parking robot waits behind one standing there).
-        """
-        parking = set(self._parking.values())
-        return {
-            r.target_tag
-            for r in self._open.values()
-            if r.status is OrderStatus.RUNNING and r.order_id not in parking
-        }
-
-    def _spur(self, station_tag: int) -> bool:
-        return any(t.two_way for t in self.traffic.map.side_tracks if t.station_tag == station_tag)
 
     def states(self) -> dict[str, str]:
         """Return every robot's plan state, with its hold if any (for the video)."""
@@ -558,7 +427,7 @@ class FleetRun:
             overtakes=len(overtake_list),
             passes=overtake_list,
             activity=self.activity.seconds,
-            parked=dict(self.parked),
+            parked=dict(self.parking.parked),
             time_limit_s=self.run_time_limit_s,
             deadlocks=self.traffic.wait_for.counts(),
             sim_time_s=sim_time_s,
