@@ -46,6 +46,12 @@ def test_json_output_schema_and_unknown_station_fails_with_reason(tmp_path, caps
         "min_separation_m",
         "queue_waits",
         "overtakes",
+        "passes",
+        "deadlocks",
+        "throughput_orders_per_h",
+        "activity_s",
+        "parked",
+        "time_limit_s",
         "sim_time_s",
         "wall_time_s",
         "real_time_factor",
@@ -65,6 +71,10 @@ def test_json_output_schema_and_unknown_station_fails_with_reason(tmp_path, caps
     assert first["mean_xte_mm"] < 2.0
     assert second["status"] == "failed" and "unknown station 'Atlantis'" in second["reason"]
     assert out["collisions"] == 0 and out["sim_time_s"] < 120
+    assert set(out["passes"]) == {"count", "largest_offset_m", "list"}
+    assert set(out["deadlocks"]) == {"detected", "resolved", "unresolved", "open"}
+    assert set(out["activity_s"]["amiro1"]) == {"moving", "following", "queued", "held", "parked"}
+    assert out["throughput_orders_per_h"] > 0
     assert (tmp_path / "log" / "tracking.csv").read_text().startswith("time_s,robot,")
     assert json.loads((tmp_path / "log" / "events.json").read_text())["collisions"] == []
     assert (tmp_path / "v.gif").stat().st_size > 0

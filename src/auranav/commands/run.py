@@ -44,7 +44,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     p.add_argument("--video", metavar="FILE", help="write a video (.gif or .mp4)")
     p.add_argument("--video-fps", type=float, default=20.0, metavar="FPS", help="video frame rate")
     p.add_argument("--video-width", type=int, default=640, metavar="PX", help="video width")
-    p.add_argument("--log", metavar="DIR", help="write tracking.csv and events.json to DIR")
+    p.add_argument(
+        "--log",
+        metavar="DIR",
+        help="write tracking.csv and events.json (collisions, orders, parking, wait-for) to DIR",
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
     p.set_defaults(handler=run)
 
@@ -136,7 +140,14 @@ def run(args: argparse.Namespace) -> int:
             video.close()
         if tracking is not None and staging is not None and log_dir is not None:
             tracking.close()
-            events = {"collisions": summary.events, "orders": summary.to_json()["orders"]}
+            events = {
+                "collisions": summary.events,
+                "orders": summary.to_json()["orders"],
+                "parked": summary.parked,
+                "wait_for": [
+                    {"time_s": round(t, 2), "text": text} for t, text in fleet.traffic.wait_for.log
+                ],
+            }
             (staging / "events.json").write_text(json.dumps(events, indent=2) + "\n")
             for name in ("tracking.csv", "events.json"):
                 (staging / name).replace(log_dir / name)

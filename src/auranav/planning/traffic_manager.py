@@ -323,6 +323,8 @@ class TrafficManager:
             if advice.leader and not advice.may_pass and self._stopped(robot):
                 edges.append(WaitEdge(robot, advice.leader, "follow"))
         for robot, plan in self._plans.items():
+            if robot not in self._seen:
+                continue
             if plan.hold == "queue" and self.driving(robot) and self._stopped(robot):
                 blocker = self._nearest_ahead(robot)
                 if blocker:
