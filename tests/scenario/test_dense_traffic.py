@@ -1,6 +1,7 @@
 """Dense fleets (issue 10): robots follow robots, pass only what stands, park when they fail.
 
-Whole-stack runs on a SimClock (deterministic for a seed); the 10-robot run is marked slow.
+Whole-stack runs on a SimClock (deterministic for a seed), marked slow like the other whole-fleet
+runs (CI runs them; the fast set does not).
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ def on_loop(name: str, x_m: float, **extra: object) -> dict:
     return {"name": name, "x_m": x_m, "y_m": LOOP_Y_M, "heading_deg": 0, **extra}
 
 
+@pytest.mark.slow
 @pytest.mark.timeout(1800)  # a minute or two of wall time on an idle machine, more when loaded
 def test_a_moving_robot_is_followed_while_a_stopped_one_is_overtaken() -> None:
     # amiro1 starts 0.3 m behind amiro2, both at the nominal speed to Assembly 1; amiro3 stands
@@ -53,6 +55,7 @@ def test_a_moving_robot_is_followed_while_a_stopped_one_is_overtaken() -> None:
     assert summary.min_separation_m > ROBOT_DIAMETER_M
 
 
+@pytest.mark.slow
 @pytest.mark.timeout(1800)
 def test_a_robot_at_0_06_mps_is_overtaken_inside_the_band() -> None:
     # slower than slow_fraction (0.7) of the nominal 0.1 m/s on its own: passed, not followed
@@ -75,6 +78,7 @@ def test_a_robot_at_0_06_mps_is_overtaken_inside_the_band() -> None:
     assert summary.min_separation_m > ROBOT_DIAMETER_M
 
 
+@pytest.mark.slow
 @pytest.mark.timeout(1800)
 def test_a_robot_whose_order_failed_parks_off_the_loop() -> None:
     # the order's time limit (8 s) ends it on the loop; the robot is re-localised from its
