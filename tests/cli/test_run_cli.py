@@ -86,3 +86,17 @@ def test_bad_video_suffix_is_a_usage_error(capsys):
         main(["run", "thesis_stock", "--video", "x.avi"])
     assert info.value.code == 2
     assert ".gif or .mp4" in capsys.readouterr().err
+
+
+def test_robots_beyond_the_world_capacity_are_refused_with_the_capacity(capsys):
+    with pytest.raises(SystemExit) as info:
+        main(["run", "--robots", "42"])
+    assert info.value.code == 2
+    err = capsys.readouterr().err
+    assert "--robots 42 is beyond the aal world's capacity: 41 robots" in err
+    assert "36 on the 9.51 m loop at a 0.26 m headway, 5 on stations" in err
+
+
+def test_world_check_prints_the_capacity(capsys):
+    assert main(["world", "check", "oval"]) == 0
+    assert "capacity: 29 robots (26 on the 6.97 m loop" in capsys.readouterr().out
