@@ -8,7 +8,7 @@ from typing import ClassVar
 from auranav.bus.messages import Message
 from auranav.schemas.path_curvature import PathCurvature
 from auranav.schemas.traffic_advice import TrafficAdvice
-from auranav.services.beacon import Waypoint
+from auranav.services.beacon_messages import Waypoint
 
 
 @dataclass(frozen=True, slots=True)
