@@ -158,10 +158,15 @@ def test_unit_gains_drive_exactly_as_auranav_run(short_hop, hop_graph):
     env = FollowLineEnv(short_hop, graph=hop_graph)
     env.reset(seed=5)
     terminated = truncated = False
-    total = 0.0
+    total = progress_m = xte_mm_s = 0.0
+    succeeded = 0
     while not (terminated or truncated):
         _, reward, terminated, truncated, info = env.step(np.ones(3, np.float32))
         total += reward
+        terms = info["terms"]["amiro1"]
+        progress_m += terms["progress_m"]
+        xte_mm_s += terms["xte_mm"] * 0.1
+        succeeded += terms["succeeded"]
     assert terminated
     from dataclasses import replace
 
@@ -172,4 +177,6 @@ def test_unit_gains_drive_exactly_as_auranav_run(short_hop, hop_graph):
     assert [o["status"] for o in mine] == [o["status"] for o in theirs] == ["succeeded"]
     assert mine[0]["mean_xte_mm"] == pytest.approx(theirs[0]["mean_xte_mm"], abs=1e-3)
     assert mine[0]["duration_s"] == pytest.approx(theirs[0]["duration_s"], abs=0.02)
-    assert total > 10.0  # the order's bonus plus the progress along the route
+    assert succeeded == 1  # the order's bonus, once
+    assert progress_m > 2.0  # most of the route's legs (each counted from the switch onto it)
+    assert total == pytest.approx(10.0 * progress_m - xte_mm_s + 10.0)
