@@ -48,6 +48,7 @@ def atomic_write(target: str | os.PathLike[str], write: Callable[[Path], None]) 
         raise InputError(f"cannot write to {folder}: {error.strerror}") from error
     os.close(fd)
     tmp = Path(tmp_name)
+    _set_default_mode(tmp)
     try:
         write(tmp)
         os.replace(tmp, out)
@@ -57,6 +58,26 @@ def atomic_write(target: str | os.PathLike[str], write: Callable[[Path], None]) 
         if tmp.exists():
             tmp.unlink()
     return out
+
+
+def _set_default_mode(path: Path) -> None:
+    """Give a temporary file the mode a plain ``open()`` would (``0o666`` less the umask).
+
+    ``mkstemp`` creates files readable by their owner only; the files we write (pictures,
+    presets, logs) are ordinary outputs.
+    """
+    os.chmod(path, 0o666 & ~_umask())
+
+
+def _umask() -> int:
+    """Return the process's umask without changing it (Linux: ``/proc``; else ``0o022``)."""
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("Umask:"):
+                return int(line.split()[1], 8)
+    except (OSError, ValueError):
+        pass
+    return 0o022
 
 
 class KeptOnSuccess(ABC):

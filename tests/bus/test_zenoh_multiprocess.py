@@ -187,7 +187,10 @@ def test_action_across_processes(local, peer) -> None:
     assert handle.status is GoalStatus.SUCCEEDED
     assert handle.result is not None and handle.result.v_mps == 3.0
     assert handle.text == "counted"
-    assert feedback == [1.0, 2.0, 3.0]
+    # Feedback and result travel on separate keys, which zenoh does not order against each
+    # other: feedback arriving after the result is dropped (actionlib's rule too). What arrived
+    # came in order, and the result carries the final count.
+    assert feedback and feedback == [1.0, 2.0, 3.0][: len(feedback)], feedback
 
     first = client.send_goal(
         DriveCommand(40.0, 0.0, 0.0), accept_timeout_s=ACCEPT_S
