@@ -40,7 +40,6 @@ from auranav.validation import (
     PositiveFloat,
     StrictInt,
     config_model,
-    is_finite_number,
     validate,
 )
 
@@ -49,24 +48,6 @@ THESIS_ACTION_UNIT_MPS = 0.05
 
 FRONT_RING_SENSORS = (2, 3, 4, 5)
 """LEFT_FRONT, FRONT_LEFT, FRONT_RIGHT, RIGHT_FRONT."""
-
-
-def _positive(owner: object, *names: str) -> None:
-    """Check fields typed plain ``float`` (no annotated constraint): finite and > 0."""
-    for name in names:
-        value = getattr(owner, name)
-        if not is_finite_number(value) or value <= 0:
-            raise InputError(
-                f"{type(owner).__name__}.{name} must be a positive number, got {value!r}"
-            )
-
-
-def _non_negative(owner: object, *names: str) -> None:
-    """Check fields typed plain ``float`` (no annotated constraint): finite and >= 0."""
-    for name in names:
-        value = getattr(owner, name)
-        if not is_finite_number(value) or value < 0:
-            raise InputError(f"{type(owner).__name__}.{name} must be a number >= 0, got {value!r}")
 
 
 @config_model
@@ -264,6 +245,20 @@ class AvoidObstacleConfig:
         side eq. 6.1 points to says where the obstacle is, not the reading noise).
     commit_release_s : float
         Seconds of clear front readings after which the side is free again.
+    follow : bool
+        Other robots are traffic: with a fresh ``/R/traffic`` advice that does not allow a pass
+        (:class:`~auranav.schemas.traffic_advice.TrafficAdvice`), the schema does not steer
+        round what is ahead but follows it: it scales every schema's output (factor on
+        ``/R/feedback`` from sender ``following``) by
+        ``clip((gap - follow_stop_gap_m) / (follow_free_gap_m - follow_stop_gap_m), 0, 1)``, the
+        gap being the nearer of the front pair's reading and the advice's gap along the loop.
+        Without an advice (no traffic manager) it steers round everything, as before.
+    follow_stop_gap_m : float
+        Free gap (surface to surface) at which a follower stands, metres.
+    follow_free_gap_m : float
+        Free gap from which a follower drives at full speed, metres (inside the ring's range).
+    advice_max_age_s : float
+        Oldest advice that counts, seconds.
     period_s : float
         Tick period, in seconds.
     """
@@ -289,9 +284,18 @@ class AvoidObstacleConfig:
     commit_side: Flag = True
     commit_activation: PositiveFloat = 0.3
     commit_release_s: PositiveFloat = 0.5
+    follow: Flag = True
+    follow_stop_gap_m: PositiveFloat = 0.07
+    follow_free_gap_m: PositiveFloat = 0.16
+    advice_max_age_s: PositiveFloat = 0.5
     period_s: PositiveFloat = 0.01
 
     def __post_init__(self) -> None:
+        if self.follow_free_gap_m <= self.follow_stop_gap_m:
+            raise InputError(
+                "AvoidObstacleConfig.follow_free_gap_m must exceed follow_stop_gap_m, got "
+                f"{self.follow_free_gap_m} <= {self.follow_stop_gap_m}"
+            )
         if self.full_scale_ticks <= self.offset_ticks:
             raise InputError(
                 "AvoidObstacleConfig.full_scale_ticks must exceed offset_ticks, got "
