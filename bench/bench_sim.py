@@ -1,9 +1,15 @@
-"""Simulator benchmark: real-time factor for 1, 5, 20 and 50 robots, all sensors on, no controllers.
+"""Simulator benchmark: cost per step for 1, 5, 20 and 50 robots against a baseline commit.
 
 Run::
 
-    .venv/bin/python bench/bench_sim.py            # about a minute
-    .venv/bin/python bench/bench_sim.py --quick    # fewer repeats, for a smoke test
+    .venv/bin/python bench/bench_sim.py [--baseline PATH]   # a few minutes
+    .venv/bin/python bench/bench_sim.py --quick             # fewer steps, for a smoke test
+
+``--baseline PATH`` names a set-up checkout of the baseline commit (default: see
+``scenario_runs.baseline_checkout``). This checkout and the baseline run the same measurement,
+each in its own child process pinned to the same CPU, alternately (``--rounds`` times); each
+figure is the least CPU time per step seen, so the ratio is taken side by side under the same
+load.
 
 Scene: a synthetic 5 m x 5 m floor at 2.5 mm/px (2000 x 2000, like the AAL) with a 2 cm black
 rounded-rectangle loop of the AAL's size and 21 tags on it; robots spread along the loop, each
@@ -11,19 +17,24 @@ driving a small constant circle (v 0.1 m/s, radius 0.15 m), so neighbours see ea
 ring and sometimes touch (collision policy ``continue``: every contact is reported, none stops a
 robot). Default rates and noise. One core (CPU affinity set, OpenCV single-threaded).
 
-Printed per robot count: real-time factor (simulated s per wall s, best of the repeats), cost per
-step, the baseline (the same robots as N separate one-robot simulators stepped in a Python loop,
-i.e. no vectorisation), the speed-up over it, and peak traced memory; then the scaling exponent
-``b`` of cost ~ N^b and the process's peak RSS.
+Printed per robot count: CPU time per step here and at the baseline, their ratio, the
+real-time factor here (simulated s per CPU s) and peak traced memory; then the cost per step of
+1 robot against the cost per robot-step at 50, and the scaling exponent ``b`` of cost ~ N^b.
+
+Targets (exit 1 on a miss): 1 robot at most 0.3x the baseline's cost per step; 50 robots no
+slower than the baseline (at most 1.05x: the 5 % is the spread of repeated measurements on a
+shared machine).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
-import resource
+import sys
 import time
 import tracemalloc
+from pathlib import Path
 
 import cv2
 import numpy as np
@@ -33,6 +44,8 @@ from auranav.sim.config import SimConfig
 from auranav.sim.floor_map import FloorMap, TagPosition
 from auranav.sim.robot_spec import RobotSpec
 from auranav.sim.simulator import AmiroSim
+from scenario_runs import RESULT_PREFIX, BenchSetupError, Checkout, baseline_checkout, run_script
+from targets import Targets
 
 SIZE_M = 5.0
 RES_M = 0.0025
@@ -92,42 +105,17 @@ def commands(count: int) -> np.ndarray:
     return np.tile([0.1, 0.1 / 0.15], (count, 1))
 
 
-def time_vectorised(floor: FloorMap, tags: list[TagPosition], count: int, steps: int) -> float:
+def cpu_per_step(floor: FloorMap, tags: list[TagPosition], count: int, steps: int) -> float:
+    """CPU seconds per step of one simulator with ``count`` robots (after 20 warm-up steps)."""
     sim = make_sim(floor, tags, count)
     sim.reset(seed=1)
     cmd = commands(count)
-    start = time.perf_counter()
+    for _ in range(20):
+        sim.step(cmd)
+    start = time.process_time()
     for _ in range(steps):
         sim.step(cmd)
-    return time.perf_counter() - start
-
-
-def time_naive(floor: FloorMap, tags: list[TagPosition], count: int, steps: int) -> float:
-    """N one-robot simulators stepped one after the other (no vectorisation over robots)."""
-    poses = _loop_points(count)
-    config = SimConfig(on_collision="continue")
-    first = AmiroSim(floor, [RobotSpec("amiro0", *poses[0])], tags=tags, config=config)
-    sims = (
-        [first]
-        + [
-            AmiroSim(
-                floor,
-                [RobotSpec(f"amiro{i}", x, y, th)],
-                tags=tags,
-                config=config,
-                floor_sampler=first.floor_sampler,  # one blurred floor, as the vectorised run
-            )
-            for i, (x, y, th) in enumerate(poses[1:], start=1)
-        ]
-    )
-    for i, sim in enumerate(sims):
-        sim.reset(seed=i)
-    cmd = commands(1)
-    start = time.perf_counter()
-    for _ in range(steps):
-        for sim in sims:
-            sim.step(cmd)
-    return time.perf_counter() - start
+    return (time.process_time() - start) / steps
 
 
 def peak_traced_mb(floor: FloorMap, tags: list[TagPosition], count: int, steps: int) -> float:
@@ -142,53 +130,84 @@ def peak_traced_mb(floor: FloorMap, tags: list[TagPosition], count: int, steps: 
     return peak / 1e6
 
 
+def worker(counts: list[int], steps: int, repeats: int, cpu: int) -> dict[str, object]:
+    """Measure with the auranav on this interpreter's path (the child of one checkout)."""
+    os.sched_setaffinity(0, {cpu})
+    cv2.setNumThreads(1)
+    floor, tags = build_floor()
+    costs = {
+        str(n): min(cpu_per_step(floor, tags, n, steps) for _ in range(repeats)) for n in counts
+    }
+    peaks = {str(n): peak_traced_mb(floor, tags, n, 50) for n in counts}
+    return {"cost_s": costs, "peak_mb": peaks}
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer steps and repeats")
+    parser.add_argument("--baseline", metavar="PATH", help="set-up checkout of the baseline")
+    parser.add_argument("--rounds", type=int, default=2, help="alternating rounds per checkout")
+    parser.add_argument("--worker", metavar="JSON", help=argparse.SUPPRESS)
     args = parser.parse_args()
-    cpu = min(os.sched_getaffinity(0))
-    os.sched_setaffinity(0, {cpu})
-    cv2.setNumThreads(1)
+    if args.worker:
+        job = json.loads(args.worker)
+        print(RESULT_PREFIX + json.dumps(worker(**job)), flush=True)
+        return 0
     steps = 300 if args.quick else 1000
-    repeats = 2 if args.quick else 5
-    counts = (1, 5, 20, 50)
-    floor, tags = build_floor()
+    repeats = 2 if args.quick else 3
+    counts = [1, 5, 20, 50]
+    cpu = min(os.sched_getaffinity(0))
+    try:
+        head, base = Checkout.current(), baseline_checkout(args.baseline)
+    except BenchSetupError as error:
+        print(f"bench_sim: {error}", file=sys.stderr)
+        return 1
+    job = json.dumps({"counts": counts, "steps": steps, "repeats": repeats, "cpu": cpu})
+    best: dict[str, dict[int, float]] = {head.label: {}, base.label: {}}
+    peaks: dict[int, float] = {}
+    for _ in range(max(1, args.rounds)):
+        for checkout in (head, base):
+            out = run_script(checkout, Path(__file__), ["--worker", job])
+            for n in counts:
+                cost = float(out["cost_s"][str(n)])
+                best[checkout.label][n] = min(best[checkout.label].get(n, cost), cost)
+                if checkout is head:
+                    peaks[n] = float(out["peak_mb"][str(n)])
     rates = SimConfig().rates
-    print(f"AMiRo simulator benchmark (one core: cpu {cpu})")
+    print(
+        f"AMiRo simulator benchmark: this checkout {head.label} against {base.label} ({base.root})"
+    )
     print(
         f"rates: step {rates.step_s * 1e3:g} ms (floor every step), ring {rates.ring_hz:g} Hz, "
         f"RFID {rates.rfid_hz:g} Hz, tracking fixes {rates.tracking_hz:g} Hz; noise on; "
-        f"{SimConfig().ring_rays_per_sensor} rays per ring sensor; "
-        f"floor {floor.image.shape[1]}x{floor.image.shape[0]} px at {RES_M * 1e3:g} mm/px"
+        f"{SimConfig().ring_rays_per_sensor} rays per ring sensor; floor 2000x2000 px at "
+        f"{RES_M * 1e3:g} mm/px; one CPU ({cpu}); {steps} steps per measurement, best of "
+        f"{repeats} x {max(1, args.rounds)} rounds, CPU time"
     )
-    print(f"{steps} steps ({steps * rates.step_s:g} s simulated) per run, best of {repeats}")
-    header = (
-        f"{'robots':>6} {'RTF':>8} {'us/step':>9} {'naive RTF':>10} {'speed-up':>9} {'peak MB':>8}"
+    here, there = best[head.label], best[base.label]
+    print(
+        f"{'robots':>6} {'us/step':>9} {'baseline us/step':>16} {'ratio':>6} {'RTF (cpu)':>10} "
+        f"{'peak MB':>8}"
     )
-    print(header)
-    costs = []
-    for count in counts:
-        wall = min(time_vectorised(floor, tags, count, steps) for _ in range(repeats))
-        naive = min(time_naive(floor, tags, count, steps) for _ in range(max(1, repeats // 2)))
-        peak = peak_traced_mb(floor, tags, count, 50)
-        simulated = steps * rates.step_s
-        costs.append(wall / steps)
+    for n in counts:
         print(
-            f"{count:>6} {simulated / wall:>7.1f}x {wall / steps * 1e6:>9.1f} "
-            f"{simulated / naive:>9.1f}x {naive / wall:>8.1f}x {peak:>8.1f}"
+            f"{n:>6} {here[n] * 1e6:>9.1f} {there[n] * 1e6:>16.1f} {here[n] / there[n]:>6.2f} "
+            f"{rates.step_s / here[n]:>9.0f}x {peaks[n]:>8.1f}"
         )
-    slope_all = np.polyfit(np.log(counts), np.log(costs), 1)[0]
-    slope_tail = np.polyfit(np.log(counts[1:]), np.log(costs[1:]), 1)[0]
+    per_robot_50 = here[50] / 50
     print(
-        f"scaling exponent b (cost ~ N^b): {slope_all:.2f} over 1..50, {slope_tail:.2f} over 5..50"
+        f"1 robot per step / 50 robots per robot-step: {here[1] * 1e6:.1f} / "
+        f"{per_robot_50 * 1e6:.1f} us = {here[1] / per_robot_50:.1f}x "
+        f"(baseline {there[1] / (there[50] / 50):.1f}x)"
     )
-    rtf = {c: steps * rates.step_s / (cost * steps) for c, cost in zip(counts, costs, strict=True)}
-    print(
-        f"targets: 5 robots >= 100x: {'met' if rtf[5] >= 100 else 'MISSED'} ({rtf[5]:.0f}x); "
-        f"50 robots >= 10x: {'met' if rtf[50] >= 10 else 'MISSED'} ({rtf[50]:.0f}x)"
-    )
-    print(f"process peak RSS: {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e3:.0f} MB")
-    return 0
+    slope = np.polyfit(np.log(counts), np.log([here[n] for n in counts]), 1)[0]
+    print(f"scaling exponent b (cost ~ N^b) over 1..50: {slope:.2f}")
+    targets = Targets("bench_sim")
+    one = here[1] / there[1]
+    fifty = here[50] / there[50]
+    targets.check("1 robot: cost per step / baseline's", one, one <= 0.3, "<= 0.3")
+    targets.check("50 robots: cost per step / baseline's", fifty, fifty <= 1.05, "<= 1.05")
+    return targets.report()
 
 
 if __name__ == "__main__":

@@ -316,6 +316,61 @@ class RunResult:
         return cls(**values)
 
 
+def run_script(
+    checkout: Checkout,
+    script: str | os.PathLike[str],
+    args: list[str],
+    *,
+    timeout_s: float = 3600.0,
+) -> dict[str, Any]:
+    """Run a benchmark script of this repository with ``checkout``'s auranav; return its result.
+
+    The script runs under the checkout's interpreter with the checkout's ``src`` first on the
+    path, and must print its result as one line ``RESULT <json>``.
+
+    Parameters
+    ----------
+    checkout : Checkout
+        Whose auranav the script imports.
+    script : str or PathLike
+        The script (usually a ``bench/bench_*.py`` with a worker option).
+    args : list of str
+        Its arguments.
+    timeout_s : float
+        Wall-clock limit, seconds.
+
+    Returns
+    -------
+    dict
+        The parsed JSON.
+
+    Raises
+    ------
+    BenchSetupError
+        The script failed or printed no result (its last stderr line is in the message).
+    """
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(checkout.root / "src")
+    env.setdefault("PYTHONHASHSEED", "0")
+    command = [str(checkout.python), str(script), *args]
+    try:
+        done = subprocess.run(
+            command, capture_output=True, text=True, cwd=checkout.root, env=env, timeout=timeout_s
+        )
+    except subprocess.TimeoutExpired:
+        raise BenchSetupError(
+            f"{' '.join(command[1:])} in {checkout.root}: no result within {timeout_s:g} s"
+        ) from None
+    lines = [line for line in done.stdout.splitlines() if line.startswith(RESULT_PREFIX)]
+    if done.returncode != 0 or not lines:
+        tail = (done.stderr.strip().splitlines() or ["(no output)"])[-1]
+        raise BenchSetupError(
+            f"{' '.join(command[1:])} in {checkout.root} failed (exit {done.returncode}): {tail}"
+        )
+    result: dict[str, Any] = json.loads(lines[-1][len(RESULT_PREFIX) :])
+    return result
+
+
 def run_scenario(spec: RunSpec, checkout: Checkout, *, timeout_s: float = 7200.0) -> RunResult:
     """Run ``spec`` in a child process of ``checkout`` (or answer it from the shared runs).
 
@@ -341,29 +396,7 @@ def run_scenario(spec: RunSpec, checkout: Checkout, *, timeout_s: float = 7200.0
     stored = _stored_path(spec, checkout, commit)
     if stored is not None and stored.is_file():
         return RunResult.from_json(json.loads(stored.read_text(encoding="utf-8")))
-    env = dict(os.environ)
-    env["PYTHONPATH"] = str(checkout.root / "src")
-    env.setdefault("PYTHONHASHSEED", "0")
-    try:
-        done = subprocess.run(
-            [str(checkout.python), str(HERE), json.dumps(asdict(spec))],
-            capture_output=True,
-            text=True,
-            cwd=checkout.root,
-            env=env,
-            timeout=timeout_s,
-        )
-    except subprocess.TimeoutExpired:
-        raise BenchSetupError(
-            f"{spec.describe()} in {checkout.root}: no result within {timeout_s:g} s"
-        ) from None
-    lines = [line for line in done.stdout.splitlines() if line.startswith(RESULT_PREFIX)]
-    if done.returncode != 0 or not lines:
-        tail = (done.stderr.strip().splitlines() or ["(no output)"])[-1]
-        raise BenchSetupError(
-            f"{spec.describe()} in {checkout.root} failed (exit {done.returncode}): {tail}"
-        )
-    data = json.loads(lines[-1][len(RESULT_PREFIX) :])
+    data = run_script(checkout, HERE, [json.dumps(asdict(spec))], timeout_s=timeout_s)
     data.update(checkout=checkout.label, commit=commit)
     result = RunResult.from_json(data)
     if stored is not None:
