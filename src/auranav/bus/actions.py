@@ -36,8 +36,9 @@ from __future__ import annotations
 import logging
 import math
 from collections.abc import Callable
-from typing import TYPE_CHECKING, Generic, TypeVar
+from typing import Generic, TypeVar
 
+from auranav.bus.endpoint import Cancellable, Endpoint
 from auranav.bus.errors import ActionStateError, TopicTypeError
 from auranav.bus.messages import (
     ActionCancel,
@@ -57,9 +58,6 @@ from auranav.bus.topics import (
     validate_topic,
 )
 
-if TYPE_CHECKING:
-    from auranav.bus.bus import Bus, Timer
-
 G = TypeVar("G", bound=Message)
 F = TypeVar("F", bound=Message)
 R = TypeVar("R", bound=Message)
@@ -77,7 +75,7 @@ class ActionServer(Generic[G, F, R]):
 
     Parameters
     ----------
-    bus : Bus
+    bus : Endpoint
         The bus.
     name : str
         The action name.
@@ -93,7 +91,7 @@ class ActionServer(Generic[G, F, R]):
 
     def __init__(
         self,
-        bus: Bus,
+        bus: Endpoint,
         name: str,
         goal_type: type[G],
         feedback_type: type[F],
@@ -317,7 +315,7 @@ class ActionClient(Generic[G, F, R]):
 
     Parameters
     ----------
-    bus : Bus
+    bus : Endpoint
         The bus.
     name : str
         The action name.
@@ -326,7 +324,12 @@ class ActionClient(Generic[G, F, R]):
     """
 
     def __init__(
-        self, bus: Bus, name: str, goal_type: type[G], feedback_type: type[F], result_type: type[R]
+        self,
+        bus: Endpoint,
+        name: str,
+        goal_type: type[G],
+        feedback_type: type[F],
+        result_type: type[R],
     ) -> None:
         self.name = validate_topic(name)
         self.goal_type = goal_type
@@ -334,7 +337,7 @@ class ActionClient(Generic[G, F, R]):
         self.result_type = result_type
         self._bus = bus
         self._handles: dict[str, tuple[GoalHandle[G, F, R], Callable[[F], None] | None]] = {}
-        self._accept_timers: dict[str, Timer] = {}
+        self._accept_timers: dict[str, Cancellable] = {}
         self._goals = bus.publisher(action_goal(name), ActionGoal)
         self._cancels = bus.publisher(action_cancel(name), ActionCancel)
         self._subscriptions = [

@@ -23,15 +23,13 @@ from __future__ import annotations
 import logging
 import math
 from collections.abc import Callable
-from typing import TYPE_CHECKING, Generic, TypeVar
+from typing import Generic, TypeVar
 
+from auranav.bus.endpoint import Cancellable, Endpoint, Sender
 from auranav.bus.errors import ServiceError, ServiceTimeout, TopicNameError, TopicTypeError
 from auranav.bus.future import Future
 from auranav.bus.messages import Message, ServiceReply, ServiceRequest
 from auranav.bus.topics import service_reply, service_request, validate_topic
-
-if TYPE_CHECKING:
-    from auranav.bus.bus import Bus, Publisher, Timer
 
 Req = TypeVar("Req", bound=Message)
 Rep = TypeVar("Rep", bound=Message)
@@ -44,7 +42,7 @@ class ServiceServer(Generic[Req, Rep]):
 
     Parameters
     ----------
-    bus : Bus
+    bus : Endpoint
         The bus.
     name : str
         The service name.
@@ -57,7 +55,7 @@ class ServiceServer(Generic[Req, Rep]):
 
     def __init__(
         self,
-        bus: Bus,
+        bus: Endpoint,
         name: str,
         request_type: type[Req],
         reply_type: type[Rep],
@@ -68,7 +66,7 @@ class ServiceServer(Generic[Req, Rep]):
         self.reply_type = reply_type
         self._bus = bus
         self._handler = handler
-        self._reply_publishers: dict[str, Publisher[ServiceReply]] = {}
+        self._reply_publishers: dict[str, Sender[ServiceReply]] = {}
         self.calls = 0
         """Requests answered so far."""
         self._subscription = bus.subscribe(service_request(name), ServiceRequest, self._on_request)
@@ -122,7 +120,7 @@ class ServiceClient(Generic[Req, Rep]):
 
     Parameters
     ----------
-    bus : Bus
+    bus : Endpoint
         The bus.
     name : str
         The service name.
@@ -130,12 +128,14 @@ class ServiceClient(Generic[Req, Rep]):
         Message types of request and reply.
     """
 
-    def __init__(self, bus: Bus, name: str, request_type: type[Req], reply_type: type[Rep]) -> None:
+    def __init__(
+        self, bus: Endpoint, name: str, request_type: type[Req], reply_type: type[Rep]
+    ) -> None:
         self.name = validate_topic(name)
         self.request_type = request_type
         self.reply_type = reply_type
         self._bus = bus
-        self._pending: dict[str, tuple[Future[Rep], Timer]] = {}
+        self._pending: dict[str, tuple[Future[Rep], Cancellable]] = {}
         self.reply_topic = service_reply(name, bus.node, bus.new_serial())
         self._requests = bus.publisher(service_request(name), ServiceRequest)
         self._subscription = bus.subscribe(self.reply_topic, ServiceReply, self._on_reply)

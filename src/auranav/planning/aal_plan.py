@@ -109,13 +109,6 @@ class AalPlan(StateMachine):
     }
     """The motor schemas each navigation state instantiates (thesis 6.3)."""
 
-    STATE_OF_LEG: ClassVar[Mapping[str, str]] = {
-        "LEAVE": "navigate_to_gateway",
-        "TRANSIT": "navigate_to_descent",
-        "DESCEND": "navigate_to_goal",
-    }
-    """The state that drives each kind of leg."""
-
     def __init__(self, runner: PlanRunner, **kwargs: Any) -> None:
         self.runner = runner
         super().__init__(**kwargs)
@@ -181,9 +174,9 @@ class AalPlan(StateMachine):
 
 
 def _check_schema_groups(machine: type[AalPlan]) -> None:
-    """Fail at import if a schema group or leg mapping names a state the machine lacks."""
+    """Fail at import if a schema group names a state the machine lacks."""
     known = {state.id for state in machine.states}
-    for name in (*machine.SCHEMA_GROUPS, *machine.STATE_OF_LEG.values()):
+    for name in machine.SCHEMA_GROUPS:
         if name not in known:
             raise TypeError(f"{machine.__name__}: schema group for unknown state {name!r}")
         if not machine.SCHEMA_GROUPS.get(name):

@@ -1,24 +1,21 @@
 """The field server: leg key -> the leg's two vector fields, from the cache.
 
-Arrays never cross the bus. The bus service ``describe`` answers whether a key is known and
-what its fields are (band, size); the arrays themselves are handed out by :meth:`FieldServer.fields`
-to schemas in the same process (the cache is shared), or by a cache the other process opens
-itself. An unknown key is an error (:class:`UnknownLegKey`), never a zero field.
+Arrays never cross the bus. :meth:`FieldServer.describe` answers whether a key is known and
+what its fields are (band, size) as a bus message (:class:`FieldAnswer`); the arrays themselves
+are handed out by :meth:`FieldServer.fields` to schemas in the same process (the cache is
+shared), or by a cache the other process opens itself. An unknown key is an error
+(:class:`UnknownLegKey`), never a zero field.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, ClassVar, Protocol
+from typing import ClassVar, Protocol
 
-from auranav.bus.bus import Bus
 from auranav.bus.messages import Message
 from auranav.errors import InputError
 from auranav.fields.vector_field import VectorField
-
-if TYPE_CHECKING:
-    from auranav.bus.services import ServiceServer
 
 
 @dataclass(frozen=True)
@@ -138,24 +135,3 @@ class FieldServer:
         """
         found = self.fields(leg_key)
         return FieldAnswer(leg_key, found.band_m, found.along.nbytes + found.toward.nbytes)
-
-
-FIELDS_DESCRIBE = "/fields/describe"
-"""Service: FieldQuery -> FieldAnswer."""
-
-
-def serve_field_server(bus: Bus, server: FieldServer) -> ServiceServer[FieldQuery, FieldAnswer]:
-    """Serve ``describe`` on ``bus`` (an unknown key comes back to the caller as an error).
-
-    Parameters
-    ----------
-    bus : Bus
-        The bus of the field server's node.
-    server : FieldServer
-        The cache.
-
-    Returns
-    -------
-    ServiceServer
-    """
-    return bus.serve(FIELDS_DESCRIBE, FieldQuery, FieldAnswer, lambda q: server.describe(q.leg_key))

@@ -14,9 +14,6 @@ from numpy.typing import NDArray
 RING_YAW_DEG: tuple[float, ...] = (157.5, 112.5, 67.5, 22.5, -22.5, -67.5, -112.5, -157.5)
 """Yaw of ring sensors 0..7, counter-clockwise from forward, in degrees."""
 
-FLOOR_SENSOR_NAMES: tuple[str, ...] = ("FRONT_RIGHT", "WHEEL_RIGHT", "WHEEL_LEFT", "FRONT_LEFT")
-"""Floor sensors 0..3 in the order of ``/R/proximity_floor/values``."""
-
 FLOOR_SENSOR_XY_M: tuple[tuple[float, float], ...] = (
     (0.0445, -0.0035),
     (0.0285, -0.032),

@@ -7,7 +7,9 @@ from typing import Literal
 
 import numpy as np
 
+from auranav.amiro.ring_sensor import RING_NOISE_SD_TICKS
 from auranav.errors import InputError
+from auranav.sim.floor_response import FLOOR_GAIN_SPREAD_SD
 
 
 def _positive(owner: str, **values: float) -> None:
@@ -128,9 +130,9 @@ class NoiseConfig:
     """
 
     enabled: bool = True
-    ring_sd_ticks: float = 4.6
+    ring_sd_ticks: float = RING_NOISE_SD_TICKS
     floor: bool = True
-    floor_gain_spread_sd: float = 0.05
+    floor_gain_spread_sd: float = FLOOR_GAIN_SPREAD_SD
     wheel_slip_sd: float = 0.01
     wheel_scale_sd: float = 0.005
     pose_fix_sd_m: float = 0.003

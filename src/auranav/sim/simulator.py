@@ -29,31 +29,26 @@ one is due, else None.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from auranav.amiro.ring_sensor import (
-    RING_ANGLE_FACTOR,
-    RING_GAIN_TICKS_M2,
-    RING_HALF_CONE_RAD,
-    RING_OFFSET_TICKS,
-    RING_RANGE_M,
-)
 from auranav.errors import InputError
 from auranav.sim.amiro import AmiroBody
 from auranav.sim.collisions import CollisionEvent, Contact, find_contacts
 from auranav.sim.config import SimConfig
 from auranav.sim.drive import advance_wheels, integrate_arc, wheel_targets, wrap_angle
 from auranav.sim.floor_map import FloorLike, TagLike, check_floor, tag_arrays
-from auranav.sim.floor_response import FloorResponse, floor_shape
+from auranav.sim.floor_response import FloorResponse
 from auranav.sim.floor_sampler import FloorSampler
+from auranav.sim.normal_stream import NormalStream
 from auranav.sim.obstacles import Obstacle, ObstacleArrays
-from auranav.sim.ray_cast import ray_box_distance, ray_circle_distance, ray_rectangle_exit_distance
 from auranav.sim.robot_spec import RobotSpec
 from auranav.sim.schedule import RateSchedule
+from auranav.sim.sensors import FloorSensors, RfidReader, RingSensors
 from auranav.sim.tracking_log import TrackingLog
 
 Commands = ArrayLike | Mapping[str, Sequence[float]] | None
@@ -131,9 +126,6 @@ class AmiroSim:
         frame = floor.frame
         self._lower = (frame.origin_m[0], frame.origin_m[1])
         self._upper = (frame.origin_m[0] + frame.size_m[0], frame.origin_m[1] + frame.size_m[1])
-        ring_reach = self.body.radius_m + RING_RANGE_M
-        self._lower_reach = np.asarray(self._lower) + ring_reach  # closer to the border: look
-        self._upper_reach = np.asarray(self._upper) - ring_reach
         self._start = np.array([[r.x_m, r.y_m, r.heading_rad] for r in robots], dtype=np.float64)
         self._check_inside(self._start, "start pose")
         if floor_sampler is None:
@@ -144,27 +136,35 @@ class AmiroSim:
                 f"not this {floor.image.shape} one"
             )
         self._sampler = floor_sampler
-        self._tag_ids, self._tag_xy = tag_arrays(tags)
+        tag_ids, tag_xy = tag_arrays(tags)
         self._obstacles = ObstacleArrays.build(list(obstacles))
+        n = len(self.robots)
+        noise = self.config.noise
+        self._ring_sensors = RingSensors(
+            self.body,
+            self.config.ring_rays_per_sensor,
+            self._obstacles,
+            self._lower,
+            self._upper,
+            noise.ring_sd_ticks if noise.enabled else 0.0,
+        )
+        self._floor_sensors = FloorSensors(floor_sampler, self.body, self.floor_response, n)
+        self._rfid_reader = RfidReader(tag_ids, tag_xy, self.body.rfid_range_m, n)
         rates = self.config.rates
         self._step_s = rates.step_s
         self._ring_schedule = RateSchedule(rates.ring_hz, rates.step_s)
         self._rfid_schedule = RateSchedule(rates.rfid_hz, rates.step_s)
         self._tracking_schedule = RateSchedule(rates.tracking_hz, rates.step_s)
-        # fixed sensor geometry
-        self._ring_yaw = self.body.ring_yaw_rad()
-        k = self.config.ring_rays_per_sensor
-        self._ray_offsets = np.linspace(-1.0, 1.0, k) * RING_HALF_CONE_RAD * (k - 1) / max(k, 1)
-        self._ray_attenuation = np.abs(np.cos(RING_ANGLE_FACTOR * self._ray_offsets))
-        self._floor_xy = self.body.floor_sensor_xy()
-        self._floor_affine = self._floor_pixel_affine()
-        self._cos_sin_phase = np.array([0.0, np.pi / 2])  # cos(a - pi/2) = sin(a)
         inv_base = 1.0 / self.body.wheel_base_m
         self._wheels_to_twist = np.array([[0.5, -inv_base], [0.5, inv_base]])
-        self._no_tags: tuple[tuple[int, ...], ...] = tuple(() for _ in robots)
-        noise = self.config.noise
         self._slip_sd = noise.wheel_slip_sd if noise.enabled else 0.0
-        self._rng: np.random.Generator | None = None
+        self._floor_noise = noise.enabled and noise.floor
+        self._ring_noise = noise.enabled and noise.ring_sd_ticks > 0.0
+        self._fix_noise = noise.enabled and (
+            noise.pose_fix_sd_m > 0 or noise.pose_fix_heading_sd_rad > 0
+        )
+        self._log_noise = noise.enabled and noise.tracking_log_sd_m > 0
+        self._draws: NormalStream | None = None
         self._ready = False
 
     # ------------------------------------------------------------------ public state
@@ -230,9 +230,9 @@ class AmiroSim:
                     )
                 start[self._index[name]] = p
             self._check_inside(start, "reset pose")
-        if seed is not None or self._rng is None:
-            self._rng = np.random.default_rng(seed)
-        rng = self._rng
+        if seed is not None or self._draws is None:
+            self._draws = NormalStream(np.random.default_rng(seed))
+        draws = self._draws
         n = len(self.robots)
         noise = self.config.noise
         self._steps = 0
@@ -252,22 +252,17 @@ class AmiroSim:
         self._active: set[tuple[str, tuple[str, ...], str]] = set()
         # per-robot constants drawn once per episode, in a fixed order
         if noise.enabled:
-            self._wheel_scale = 1.0 + noise.wheel_scale_sd * rng.standard_normal((n, 2))
-            gain = 1.0 + noise.floor_gain_spread_sd * rng.standard_normal((n, 4))
+            self._wheel_scale = 1.0 + noise.wheel_scale_sd * draws.take(2 * n).reshape(n, 2)
+            gain = 1.0 + noise.floor_gain_spread_sd * draws.take(4 * n).reshape(n, 4)
             gain = np.clip(gain, 0.5, 1.5)
         else:
             self._wheel_scale = np.ones((n, 2))
             gain = np.ones((n, 4))
-        b = np.asarray(self.floor_response.black_ticks)
-        w = np.asarray(self.floor_response.white_ticks)
-        self._floor_black = gain * b
-        self._floor_span = gain * (w - b)
-        self._floor_noise_rel = np.asarray(self.floor_response.noise_relative)
-        self._floor_features = np.ones((n, 5))
+        self._floor_sensors.set_gain(gain)
         for schedule in (self._ring_schedule, self._rfid_schedule, self._tracking_schedule):
             schedule.reset()
         self._ring = np.zeros((n, 8), dtype=np.uint16)
-        self._rfid: tuple[tuple[int, ...], ...] = tuple(() for _ in range(n))
+        self._rfid: tuple[tuple[int, ...], ...] = self._rfid_reader.nothing
         self._fix = self._pose.copy()
         self._ready = True
         events = self._check_collisions()
@@ -303,8 +298,9 @@ class AmiroSim:
         cfg = self.config
         target = self._command
         if cfg.command_timeout_s is not None:
-            stale = now - self._last_command_s > cfg.command_timeout_s + 1e-9
-            if stale.any():
+            limit_s = cfg.command_timeout_s + 1e-9
+            if now - self._last_command_s.min() > limit_s:  # the oldest command first
+                stale = now - self._last_command_s > limit_s
                 target = np.where(stale[:, None], 0.0, target)
         wheels_target = wheel_targets(
             target[:, 0],
@@ -321,8 +317,8 @@ class AmiroSim:
         wheel[1] = mean
         np.multiply(mean, self._wheel_scale, out=wheel[0])
         if self._slip_sd > 0.0:
-            assert self._rng is not None
-            wheel[0] *= 1.0 + self._slip_sd * self._rng.standard_normal(mean.shape)
+            assert self._draws is not None
+            wheel[0] *= 1.0 + self._slip_sd * self._draws.take(mean.size).reshape(mean.shape)
         twist = wheel @ self._wheels_to_twist  # (2, N, 2): (v, omega) of truth and odometry
         self._poses = integrate_arc(self._poses, twist[..., 0], twist[..., 1], self._step_s)
         self._poses.flags.writeable = False
@@ -380,22 +376,6 @@ class AmiroSim:
         """Release resources (nothing to release; present for the gymnasium protocol)."""
 
     # ------------------------------------------------------------------ internals
-    def _floor_pixel_affine(self) -> FloatArray:
-        """Return W (5, 8): (x, y, 1, cos, sin) @ W = (col, row) of floor sensors 0..3."""
-        scale, col0, row0 = self._sampler.pixel_affine()
-        w = np.zeros((5, 4, 2))
-        fx = self._floor_xy[:, 0]
-        fy = self._floor_xy[:, 1]
-        w[0, :, 0] = scale  # col = (x + c fx - s fy) * scale - col0
-        w[2, :, 0] = -col0
-        w[3, :, 0] = fx * scale
-        w[4, :, 0] = -fy * scale
-        w[1, :, 1] = -scale  # row = row0 - (y + s fx + c fy) * scale
-        w[2, :, 1] = row0
-        w[3, :, 1] = -fy * scale
-        w[4, :, 1] = -fx * scale
-        return w.reshape(5, 8)
-
     def _check_inside(self, poses: FloatArray, what: str) -> None:
         inside = self._floor.frame.contains(poses[:, :2])
         if not inside.all():
@@ -411,20 +391,25 @@ class AmiroSim:
             return
         now = self.time_s
         if isinstance(commands, Mapping):
+            command_rows, last = self._command, self._last_command_s
             for name, command in commands.items():
                 i = self._index.get(name)
                 if i is None:
                     raise InputError(
                         f"command for unknown robot {name!r}; robots are {list(self._index)}"
                     )
-                pair = np.asarray(command, dtype=np.float64)
-                if pair.shape != (2,) or not np.all(np.isfinite(pair)):
+                try:
+                    v, w = command
+                    v, w = float(v), float(w)
+                except (TypeError, ValueError):
+                    v = w = math.nan
+                if not (math.isfinite(v) and math.isfinite(w)):
                     raise InputError(
                         f"command for {name!r} must be two finite numbers "
                         f"(v_mps, omega_radps), got {command}"
                     )
-                self._command[i] = pair
-                self._last_command_s[i] = now
+                command_rows[i] = (v, w)
+                last[i] = now
             return
         array = np.asarray(commands, dtype=np.float64)
         n = len(self.robots)
@@ -477,14 +462,19 @@ class AmiroSim:
     ) -> tuple[dict[str, Any], dict[str, Any]]:
         k = self._steps
         pose = self._pose
-        floor = self._read_floor(pose)
+        draws = self._draws
+        assert draws is not None
+        n = pose.shape[0]
+        floor = self._floor_sensors.read(pose, draws.take(4 * n) if self._floor_noise else None)
         updated = []
         if self._ring_schedule.due(k):
-            self._ring = self._read_ring(pose)
+            self._ring = self._ring_sensors.read(
+                pose, draws.take(8 * n) if self._ring_noise else None
+            )
             self._ring.flags.writeable = False
             updated.append("ring")
         if self._rfid_schedule.due(k):
-            self._rfid = self._read_rfid(pose)
+            self._rfid = self._rfid_reader.read(pose)
             updated.append("rfid")
         tracking = None
         if self._tracking_schedule.due(k):
@@ -514,145 +504,12 @@ class AmiroSim:
         }
         return obs, info
 
-    def _read_floor(self, pose: FloatArray) -> NDArray[np.uint16]:
-        # one affine map from (x, y, 1, cos, sin) of each robot to (col, row) of its 4 sensors
-        features = self._floor_features
-        features[:, :2] = pose[:, :2]
-        features[:, 3:] = np.cos(pose[:, 2:3] - self._cos_sin_phase)
-        pixels = (features @ self._floor_affine).astype(np.float32).reshape(-1, 4, 2)
-        gray = self._sampler.gray_at_pixels(pixels)
-        value = self._floor_black + self._floor_span * floor_shape(gray)
-        noise = self.config.noise
-        if noise.enabled and noise.floor:
-            assert self._rng is not None
-            value *= 1.0 + self._floor_noise_rel * self._rng.standard_normal(value.shape)
-        return _to_ticks(value)
-
-    def _read_ring(self, pose: FloatArray) -> NDArray[np.uint16]:
-        n = pose.shape[0]
-        radius = self.body.radius_m
-        xy = pose[:, :2]
-        reach = radius + RING_RANGE_M
-        obstacles = self._obstacles
-        # candidates first: which robot can see which body at all (bounding circles)
-        near_wall: NDArray[np.bool_] = np.any(
-            (xy < self._lower_reach) | (xy > self._upper_reach), axis=1
-        )
-        robot_pairs = cylinder_pairs = box_pairs = None
-        if n > 1:
-            diff = xy[:, None, :] - xy[None, :, :]
-            d2 = np.einsum("ijk,ijk->ij", diff, diff)
-            close = d2 < (reach + radius) ** 2
-            np.fill_diagonal(close, False)
-            if close.any():
-                robot_pairs = np.nonzero(close)
-        if obstacles.cylinder_xy.shape[0]:
-            diff = xy[:, None, :] - obstacles.cylinder_xy[None, :, :]
-            dc = np.sqrt(np.einsum("ijk,ijk->ij", diff, diff))
-            close = dc < reach + obstacles.cylinder_radius[None, :]
-            if close.any():
-                cylinder_pairs = np.nonzero(close)
-        if obstacles.box_xy.shape[0]:
-            diff = xy[:, None, :] - obstacles.box_xy[None, :, :]
-            db = np.sqrt(np.einsum("ijk,ijk->ij", diff, diff))
-            close = db < reach + obstacles.box_bounding_radius[None, :]
-            if close.any():
-                box_pairs = np.nonzero(close)
-        any_wall = bool(near_wall.any())
-        if not any_wall and robot_pairs is None and cylinder_pairs is None and box_pairs is None:
-            value = np.zeros((n, 8))  # nothing within range of any sensor
-        else:
-            value = self._ring_rays(
-                pose, near_wall if any_wall else None, robot_pairs, cylinder_pairs, box_pairs
-            )
-        noise = self.config.noise
-        if noise.enabled and noise.ring_sd_ticks > 0.0:
-            assert self._rng is not None
-            value += noise.ring_sd_ticks * self._rng.standard_normal(value.shape)
-        return _to_ticks(value)
-
-    def _ring_rays(
-        self,
-        pose: FloatArray,
-        near_wall: NDArray[np.bool_] | None,
-        robot_pairs: tuple[NDArray[np.intp], ...] | None,
-        cylinder_pairs: tuple[NDArray[np.intp], ...] | None,
-        box_pairs: tuple[NDArray[np.intp], ...] | None,
-    ) -> FloatArray:
-        """Cast every sensor's rays against the candidate bodies; (N, 8) noise-free values."""
-        n = pose.shape[0]
-        radius = self.body.radius_m
-        xy = pose[:, :2]
-        yaw = pose[:, 2:3] + self._ring_yaw  # (N, 8)
-        origin = np.empty((n, 8, 1, 2))
-        origin[:, :, 0, 0] = pose[:, 0:1] + radius * np.cos(yaw)
-        origin[:, :, 0, 1] = pose[:, 1:2] + radius * np.sin(yaw)
-        ray = yaw[:, :, None] + self._ray_offsets  # (N, 8, K)
-        direction = np.empty(ray.shape + (2,))
-        direction[..., 0] = np.cos(ray)
-        direction[..., 1] = np.sin(ray)
-        dist = np.full(ray.shape, np.inf)
-        if near_wall is not None:
-            rows = np.flatnonzero(near_wall)
-            dist[rows] = ray_rectangle_exit_distance(
-                origin[rows], direction[rows], self._lower, self._upper
-            )
-        obstacles = self._obstacles
-        if robot_pairs is not None:
-            pi, pj = robot_pairs
-            hit = ray_circle_distance(
-                origin[pi], direction[pi], xy[pj][:, None, None, :], np.full(1, radius)
-            )
-            np.minimum.at(dist, pi, hit)
-        if cylinder_pairs is not None:
-            pi, pj = cylinder_pairs
-            hit = ray_circle_distance(
-                origin[pi],
-                direction[pi],
-                obstacles.cylinder_xy[pj][:, None, None, :],
-                obstacles.cylinder_radius[pj][:, None, None],
-            )
-            np.minimum.at(dist, pi, hit)
-        if box_pairs is not None:
-            pi, pj = box_pairs
-            hit = ray_box_distance(
-                origin[pi],
-                direction[pi],
-                obstacles.box_xy[pj][:, None, None, :],
-                obstacles.box_half[pj][:, None, None, :],
-                obstacles.box_cos[pj][:, None, None],
-                obstacles.box_sin[pj][:, None, None],
-            )
-            np.minimum.at(dist, pi, hit)
-        # fitted response per ray (1 um floor avoids 1/0), strongest ray of each cone
-        d = np.maximum(dist, 1e-6)
-        base = RING_GAIN_TICKS_M2 / (d * d) - RING_OFFSET_TICKS
-        values: FloatArray = np.max(base * self._ray_attenuation, axis=2)
-        return values
-
-    def _read_rfid(self, pose: FloatArray) -> tuple[tuple[int, ...], ...]:
-        n = pose.shape[0]
-        if self._tag_xy.shape[0] == 0:
-            return self._no_tags
-        diff = pose[:, None, :2] - self._tag_xy[None, :, :]
-        d2 = np.einsum("ijk,ijk->ij", diff, diff)
-        within = d2 <= self.body.rfid_range_m**2 * (1.0 + 1e-12)
-        if not within.any():
-            return self._no_tags
-        out: list[tuple[int, ...]] = [()] * n
-        rows, cols = np.nonzero(within)
-        order = np.lexsort((d2[rows, cols], rows))  # by robot, then nearest first
-        ids = self._tag_ids[cols[order]].tolist()
-        for row, tag_id in zip(rows[order].tolist(), ids, strict=True):
-            out[row] = (*out[row], tag_id)
-        return tuple(out)
-
     def _tracking_fix(self, pose: FloatArray) -> FloatArray:
         noise = self.config.noise
         fix = pose.copy()
-        if noise.enabled and (noise.pose_fix_sd_m > 0 or noise.pose_fix_heading_sd_rad > 0):
-            assert self._rng is not None
-            draw = self._rng.standard_normal(pose.shape)
+        if self._fix_noise:
+            assert self._draws is not None
+            draw = self._draws.take(pose.size).reshape(pose.shape)
             fix[:, :2] += noise.pose_fix_sd_m * draw[:, :2]
             fix[:, 2] = wrap_angle(fix[:, 2] + noise.pose_fix_heading_sd_rad * draw[:, 2])
         return fix
@@ -660,13 +517,8 @@ class AmiroSim:
     def _tracking_sample(self, pose: FloatArray) -> FloatArray:
         noise = self.config.noise
         sample = pose.copy()
-        if noise.enabled and noise.tracking_log_sd_m > 0:
-            assert self._rng is not None
-            sample[:, :2] += noise.tracking_log_sd_m * self._rng.standard_normal((pose.shape[0], 2))
+        if self._log_noise:
+            assert self._draws is not None
+            draw = self._draws.take(2 * pose.shape[0]).reshape(pose.shape[0], 2)
+            sample[:, :2] += noise.tracking_log_sd_m * draw
         return sample
-
-
-def _to_ticks(value: FloatArray) -> NDArray[np.uint16]:
-    """Round raw sensor values to uint16 ticks, clipped to 0..65535."""
-    out: NDArray[np.uint16] = np.minimum(np.maximum(np.rint(value), 0.0), 65535.0).astype(np.uint16)
-    return out

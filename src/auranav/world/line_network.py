@@ -390,12 +390,10 @@ def _find_crossbars(graph: _Graph, bar_px: float, reach_px: float) -> list[NDArr
         markers.append(graph.pos[n].copy())
         graph.edges.pop(e1)
         graph.edges.pop(e2)
-        for e, _ in ((e1, 0), (e2, 0)):
-            del e
         for end in [v for v in list(graph.pos) if v != n and graph.degree(v) == 0]:
             del graph.pos[end]
         # A '+' end: the line continues a little past the bar; delete that stub.
-        others = [(e, s) for e, s in graph.incident(n)]
+        others = graph.incident(n)
         stubs = _spurs(graph, n, bar_px)
         if len(others) == 2 and len(stubs) == 1:
             ((stub, stub_start),) = stubs
