@@ -25,9 +25,10 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(PY) -m pytest
 
-## Benchmarks (print ratios against a baseline measured in the same run).
+## Benchmarks (targets beside their figures, ratios against a baseline checkout measured in the
+## same run; exit 1 on a missed target). BENCH_ARGS="--full --baseline PATH" for the long rows.
 bench: $(STAMP)
-	$(PY) bench/run_all.py
+	$(PY) bench/run_all.py $(BENCH_ARGS)
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check src tests bench

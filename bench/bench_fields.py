@@ -2,8 +2,8 @@
 
 Fast path (timed end to end, best of 5, on one core: the process is pinned to one CPU and
 OpenCV limited to one thread; every time in this benchmark is the process's CPU time, so the
-figures hold on a machine shared with other work): read transit.png, line mask, path analysis, along-path field,
-toward-path field.
+figures hold on a machine shared with other work): read transit.png, line mask, path analysis,
+along-path field, toward-path field.
 
 Reference (the original method, as fast as numpy does it): for every white pixel the distance
 to every dyed pixel, keeping the nearest: blue and red contour for the along field, the centre

@@ -18,8 +18,8 @@ Modes:
 
 Runs are shared between benchmarks: when ``AURANAV_BENCH_RUNS`` names a folder
 (``bench/run_all.py`` sets one per ``make bench``), each result is stored there under a key
-of (checkout folder, its commit, the spec) and a second request for it is answered from the
-file, so the full-stack table and the fleet table can use the same runs.
+of (checkout folder, the state of its ``src`` tree, the spec) and a second request for it is
+answered from the file, so the full-stack table and the fleet table can use the same runs.
 
 Usage::
 
@@ -407,11 +407,32 @@ def run_scenario(spec: RunSpec, checkout: Checkout, *, timeout_s: float = 7200.0
     return result
 
 
+def _source_state(root: Path) -> str:
+    """Return the git tree id of ``src`` plus a hash of its uncommitted changes (the run key)."""
+    try:
+        tree = subprocess.run(
+            ["git", "-C", str(root), "rev-parse", "HEAD:src"],
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout.strip()
+        diff = subprocess.run(
+            ["git", "-C", str(root), "diff", "HEAD", "--", "src"],
+            capture_output=True,
+            check=True,
+        ).stdout
+    except (OSError, subprocess.CalledProcessError):
+        return root.name
+    return f"{tree}+{hashlib.sha256(diff).hexdigest()[:12]}" if diff else tree
+
+
 def _stored_path(spec: RunSpec, checkout: Checkout, commit: str) -> Path | None:
     folder = os.environ.get(RUNS_ENV)
     if not folder:
         return None
-    key = json.dumps([str(checkout.root), commit, asdict(spec)], sort_keys=True)
+    key = json.dumps(
+        [str(checkout.root), _source_state(checkout.root), asdict(spec)], sort_keys=True
+    )
     return Path(folder) / f"{hashlib.sha256(key.encode()).hexdigest()[:24]}.json"
 
 
