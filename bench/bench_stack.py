@@ -12,8 +12,10 @@ machine shared with other work, CPU time is what the code costs; the wall-clock 
 factor is printed beside it. Per row: simulated seconds, real-time factor (wall and CPU) here
 and at the baseline, the speed-up (baseline CPU s / CPU s, summed over the seeds), orders done,
 whether the tracking log is byte for byte the baseline's (the check that a speed change left
-what is computed alone), the stack's share of the simulator-alone real-time factor, and peak
-memory of the child.
+what is computed alone), the stack's share of the simulator-alone real-time factor, the worst
+order's mean cross-track error against its leg's line (the route graph's) and against the
+track as drawn (the world's layout strokes, independent of the route graph), and peak memory
+of the child.
 
 Rows: the default scenario (3 robots) over seeds 1-3; ``--robots 10`` over seed 2 (seeds 1-3
 with ``--full``); 20 robots for peak memory (this checkout only, 120 s simulated, the fields
@@ -104,7 +106,8 @@ def main() -> int:
         return 1
     print(
         "| robots | seeds | sim s (mean) | RTF wall | RTF cpu | baseline RTF cpu | speed-up | "
-        "orders done | same log | sim alone RTF cpu | stack share | peak MB |"
+        "orders done | same log | sim alone RTF cpu | stack share | worst order xte mm: leg line "
+        "/ drawn track | peak MB |"
     )
     for label, seeds, here, there, alone in table:
         cpu_here = sum(r.cpu_s for r in here)
@@ -119,11 +122,14 @@ def main() -> int:
         total = sum(len(r.orders) for r in here)
         same = sum(a.tracking_sha256 == b.tracking_sha256 for a, b in zip(here, there, strict=True))
         spread = statistics.pstdev([r.cpu_real_time_factor for r in here])
+        leg = [o.mean_xte_mm for r in here for o in r.orders if o.mean_xte_mm is not None]
+        drawn = [o.drawn_xte_mm for r in here for o in r.orders if o.drawn_xte_mm is not None]
+        xte = f"{max(leg):.2f} / {max(drawn):.2f}" if leg and drawn else "-"
         print(
             f"| {label} | {','.join(map(str, seeds))} | {sim_here / len(here):.0f} | "
             f"{sim_here / wall_here:.1f}x | {rtf_cpu:.1f}x (sd {spread:.1f}) | "
             f"{sim_there / cpu_there:.1f}x | {speed_up:.2f} | {done}/{total} | "
-            f"{same}/{len(here)} | {alone.cpu_real_time_factor:.1f}x | {share:.0%} | "
+            f"{same}/{len(here)} | {alone.cpu_real_time_factor:.1f}x | {share:.0%} | {xte} | "
             f"{max(r.peak_rss_mb for r in here):.0f} |"
         )
         targets.check(

@@ -233,7 +233,14 @@ class RunSpec:
 
 @dataclass(frozen=True)
 class OrderOutcome:
-    """One order of a run: robot, target, status, mean and max cross-track error (mm)."""
+    """One order of a run: robot, target, status, cross-track errors (mm), duration (s).
+
+    ``mean_xte_mm`` and ``max_xte_mm`` are the run's own figures, against the centre line of
+    each leg (the route graph's smoothed polyline, from which the leg fields are made);
+    ``drawn_xte_mm`` is the mean against the track as drawn (every stroke of the world's vector
+    layout, the geometry the map is rendered from, independent of the route graph), over the
+    moving samples of the order's time span, time-weighted; None without a layout.
+    """
 
     robot: str
     to: str
@@ -241,6 +248,7 @@ class OrderOutcome:
     mean_xte_mm: float | None
     max_xte_mm: float | None
     duration_s: float | None
+    drawn_xte_mm: float | None = None
 
 
 @dataclass(frozen=True)
@@ -506,6 +514,7 @@ def _child(spec: RunSpec) -> dict[str, Any]:
             wall, cpu = time.perf_counter() - start, time.process_time() - start_cpu
             log.close()
             data = path.read_bytes()
+            drawn = _drawn_track_xte_mm(fleet, scenario.world, summary.orders)
         out.update(
             sim_time_s=summary.sim_time_s,
             wall_s=wall,
@@ -522,12 +531,51 @@ def _child(spec: RunSpec) -> dict[str, Any]:
                         finite(o.mean_xte_mm),
                         finite(o.max_xte_mm),
                         finite(o.end_s - o.start_s),
+                        along,
                     )
                 )
-                for o in summary.orders
+                for o, along in zip(summary.orders, drawn, strict=True)
             ],
         )
     out["peak_rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    return out
+
+
+def _drawn_track_xte_mm(fleet: Any, world: Any, orders: Any) -> list[float | None]:
+    """Mean distance of each order's moving samples to the drawn strokes, mm (None: no layout)."""
+    import math
+
+    import numpy as np
+    from scipy.spatial import cKDTree
+
+    from auranav.scenario.metrics import MOVING_SPEED_MPS
+    from auranav.world.layout import Crossbar
+
+    layout = getattr(world, "layout", None)
+    if layout is None:
+        return [None] * len(orders)
+    strokes = [e.sample(0.0005) for e in layout.elements if not isinstance(e, Crossbar)]
+    tree = cKDTree(np.concatenate(strokes))
+    tracks = {t.robot: t for t in fleet.rig.tracks()}
+    out: list[float | None] = []
+    for order in orders:
+        track = tracks.get(order.robot)
+        if track is None or not (math.isfinite(order.start_s) and math.isfinite(order.end_s)):
+            out.append(None)
+            continue
+        weight = track.weights_s()
+        moving = (
+            (track.time_s >= order.start_s)
+            & (track.time_s < order.end_s)
+            & (track.speeds_mps() >= MOVING_SPEED_MPS)
+            & (weight > 0)
+        )
+        if not moving.any():
+            out.append(None)
+            continue
+        distance, _ = tree.query(track.xy[moving])
+        w = weight[moving]
+        out.append(float((distance * w).sum() / w.sum() * 1000.0))
     return out
 
 

@@ -127,7 +127,11 @@ def test_wall_clock_spin_sleeps_until_due() -> None:
     assert clock.now_ns() >= 1_000_000_000
     # grid ticks up to 0.9 s all passed (1.0 s maybe): each ran or was counted as missed
     assert len(ticks) >= 1
-    assert first + job.ticks + job.missed in (10, 11), (first, job.ticks, job.missed)
+    # a loaded machine may let the clock run past 1.0 s before the last step: every grid tick
+    # up to the clock's time at the end is accounted for, and none beyond it
+    last_index = clock.now_ns() // 100_000_000
+    accounted = first + job.ticks + job.missed
+    assert 10 <= accounted <= last_index + 1, (first, job.ticks, job.missed, last_index)
     # every tick ran at or after its grid time, never early
     assert all(t >= k * 100_000_000 for k, t in enumerate(ticks))
 

@@ -10,6 +10,7 @@ from auranav.fields.path_fields import (
     PathTopologyError,
     along_path_field,
     dye_contours,
+    nearest_feature,
     oriented_shape,
     toward_path_field,
     vortex_vectors,
@@ -156,16 +157,16 @@ def test_fast_vortex_matches_brute_force_reference():
     corridor, blue, red = dye_contours(shape, corridor_px=4.0, window=window)
     fast, fast_ok = vortex_vectors(corridor, blue, red, method="edt")
     slow, slow_ok = vortex_vectors(corridor, blue, red, method="brute")
-    # exhaustive reference of the distances, for ties
+    # exhaustive reference: every corridor pixel's distance to every dyed pixel
     q = np.argwhere(corridor)
-    for colour in (blue, red):
-        f = np.argwhere(colour)
-        d = np.hypot(q[:, None, 0] - f[None, :, 0], q[:, None, 1] - f[None, :, 1])
-        assert (np.sort(d, axis=1)[:, 1] - d.min(1) >= 0).all()
     ties = np.zeros(corridor.shape, bool)
     for colour in (blue, red):
         f = np.argwhere(colour)
         d = np.hypot(q[:, None, 0] - f[None, :, 0], q[:, None, 1] - f[None, :, 1])
+        # the distance transform finds a pixel at the exhaustive minimum distance, for every query
+        for method in ("edt", "brute"):
+            found = nearest_feature(colour, q, method=method)
+            np.testing.assert_allclose(np.hypot(*(found - q).T), d.min(axis=1), atol=1e-9)
         s = np.sort(d, axis=1)
         ties[q[:, 0], q[:, 1]] |= np.isclose(s[:, 0], s[:, 1])
     same = ~ties

@@ -129,7 +129,12 @@ def test_orders_survive_a_planner_restart_and_none_runs_twice(fleet: Fleet, clie
     assert after[0].started_s == before[0].started_s
     for old, new in zip(before[1:], after[1:], strict=True):
         assert new.submitted_s == old.submitted_s
-        assert new.started_s < 0 or new.status is not OrderStatus.QUEUED
+        if old.started_s >= 0:  # had started before the restart: not started a second time
+            assert new.started_s == old.started_s
+        elif new.status is OrderStatus.QUEUED:  # still waiting: never started
+            assert new.started_s < 0
+        else:  # started once, after the restart (so after the order that was running)
+            assert new.started_s > before[0].started_s
     fresh = client.submit(ROBOT, "Stock 2")
     assert fresh.order_id == len(before) + 1  # ids never reused
 

@@ -58,7 +58,9 @@ def test_issue_6_one_robot_drives_all_20_ordered_pairs() -> None:
     assert [(o.start, o.to) for o in summary.orders] == list(
         zip(chain[:-1], chain[1:], strict=True)
     )
-    assert all(o.mean_xte_mm < 3.0 for o in summary.orders)
+    assert all(o.mean_xte_mm <= 2.0 for o in summary.orders), [
+        o.mean_xte_mm for o in summary.orders
+    ]
 
 
 @pytest.fixture(scope="module")

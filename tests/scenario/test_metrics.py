@@ -41,6 +41,21 @@ def test_cross_track_is_time_weighted_over_moving_samples():
     assert stats.moving_s == pytest.approx(5.0, abs=0.11)
 
 
+def test_cross_track_weighs_each_sample_by_the_time_to_the_next():
+    # 1 s of dense samples (every 10 ms) 1 mm off, then 4 s of sparse ones (every 0.5 s) 3 mm
+    # off, always moving: time-weighted (1 s x 1 mm + 4 s x 3 mm) / 5 s = 2.6 mm; an unweighted
+    # mean over the 100 + 8 samples would be (100 x 1 + 8 x 3) / 108 = 1.15 mm
+    times = np.concatenate([np.arange(0.0, 1.0, 0.01), np.arange(1.0, 5.01, 0.5)])
+    x = 0.1 * times
+    y = np.where(times < 1.0 - 1e-9, 0.001, 0.003)
+    track = Track("r", times, np.stack([x, y, np.zeros_like(x)], axis=1))
+    leg = LegInterval("r", 0.0, 100.0, np.array([[-1.0, 0.0], [2.0, 0.0]]))
+    stats = cross_track(track, [leg]).stats()
+    assert stats.mean_mm == pytest.approx(2.6, abs=1e-6)
+    assert stats.max_mm == pytest.approx(3.0, abs=1e-6)
+    assert stats.moving_s == pytest.approx(5.0, abs=1e-9)
+
+
 def test_separation_queue_and_overtake():
     times = np.arange(0.0, 20.0, 0.1)
     loop = np.array([[x, 0.0] for x in np.linspace(0, 4, 81)] + [[4, 1.0], [0, 1.0]])

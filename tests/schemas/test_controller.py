@@ -188,5 +188,7 @@ def test_whole_controller_drives_a_route_with_a_queue_stop(rig, controller):
     assert np.max(np.abs(straight[:, 2] - 0.2)) < 0.012
     assert abs(robot.x - 0.5) < 0.01
     assert abs(robot.y - 0.0285 - 0.04) < 0.012  # the wheel floor sensors over the bar
-    assert robot.cmd.v_mps == 0.0 or move_robot.status is GoalStatus.ACTIVE
+    # at the goal with no path schema left: move-robot keeps running and commands a stop
+    assert move_robot.status is GoalStatus.ACTIVE
+    assert (robot.cmd.v_mps, robot.cmd.omega_radps) == (0.0, 0.0)
     assert waiting.status is GoalStatus.ACTIVE

@@ -6,10 +6,12 @@ import pytest
 from auranav.bus import topics
 from auranav.bus.messages import ActionKind, MotorAction
 from auranav.errors import InputError
+from auranav.fields.grid_frame import GridFrame
+from auranav.fields.vector_field import VectorField
 from auranav.schemas.config import SchemaConfig
 from auranav.schemas.messages import LegGoal
 from auranav.schemas.move_to_target import MoveToTarget
-from auranav.schemas.path_curvature import PathCurvature, path_curvature_topic
+from auranav.schemas.path_curvature import PathCurvature, along_curvature, path_curvature_topic
 from auranav.schemas.status import Status
 from auranav.schemas.stay_on_path import StayOnPath
 from auranav.services.beacon import Waypoint
@@ -168,3 +170,26 @@ def test_a_start_mark_may_start_the_route_but_never_be_its_target(rig, world):
     assert schema.status is Status.RUNNING
     with pytest.raises(InputError, match="target tag id must be >= 0"):
         schema.start(LegGoal(1, -2, None))
+
+
+@pytest.mark.parametrize("radius_m, sense", [(0.3, 1.0), (0.5, 1.0), (0.3, -1.0), (0.19, 1.0)])
+def test_along_curvature_on_an_arc_is_one_over_its_radius_with_the_turn_sign(radius_m, sense):
+    # a field tangent to circles round (0.7, 0.7): counter-clockwise (left turn) for sense 1
+    res = 0.0025
+    frame = GridFrame(560, 560, res)
+    rows, cols = np.indices(frame.shape)
+    xy = frame.to_world(rows, cols)
+    rel = xy - 0.7
+    r = np.hypot(rel[..., 0], rel[..., 1])
+    vectors = (
+        sense * np.stack([-rel[..., 1], rel[..., 0]], axis=-1) / np.maximum(r, 1e-9)[..., None]
+    )
+    mask = np.abs(r - radius_m) < 0.04
+    field = VectorField(vectors.astype(np.float32), mask, frame)
+    lookahead = 0.02
+    for angle in (0.0, 1.0, 2.5, -2.0):
+        x, y = 0.7 + radius_m * np.cos(angle), 0.7 + radius_m * np.sin(angle)
+        curvature = along_curvature(field, x, y, lookahead)
+        assert curvature == pytest.approx(sense / radius_m, rel=0.03), (angle, curvature)
+    # off the field (outside its mask) there is no curvature
+    assert along_curvature(field, 0.7, 0.7, lookahead) == 0.0
