@@ -21,7 +21,7 @@ def test_unknown_scenario_exits_2_listing_the_builtins(capsys):
     with pytest.raises(SystemExit) as info:
         main(["run", "nowhere"])
     assert info.value.code == 2
-    assert "default, thesis_lap, thesis_stock" in capsys.readouterr().err
+    assert "default, thesis_lap, thesis_stock, route_lap, route_stock" in capsys.readouterr().err
 
 
 def test_json_output_schema_and_unknown_station_fails_with_reason(tmp_path, capsys):

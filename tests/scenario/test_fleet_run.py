@@ -181,7 +181,7 @@ def test_issue_6_unknown_station_and_blocked_spur_fail_with_reasons_in_time() ->
     assert summary.collisions == 0 and summary.sim_time_s < 90
 
 
-@pytest.mark.parametrize("name", ["thesis_lap", "thesis_stock"])
-def test_issue_6_thesis_runs_succeed(name: str) -> None:
+@pytest.mark.parametrize("name", ["route_lap", "route_stock"])
+def test_issue_6_thesis_routes_succeed_with_the_default_preset(name: str) -> None:
     fleet = FleetRun(load_scenario(name))
     assert_all_succeeded(fleet.run())

@@ -97,7 +97,9 @@ def test_bad_scenarios_fail_with_one_clear_line(data, match, tmp_path):
 
 
 def test_unknown_scenario_lists_the_builtins():
-    with pytest.raises(UsageError, match="default, thesis_lap, thesis_stock"):
+    with pytest.raises(
+        UsageError, match="default, thesis_lap, thesis_stock, route_lap, route_stock"
+    ):
         load_scenario("nope")
 
 

@@ -36,7 +36,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
         "scenario",
         nargs="?",
         default="default",
-        help="built-in scenario (default, thesis_lap, thesis_stock) or a YAML file",
+        help="built-in scenario (default, thesis_lap, thesis_stock, route_lap, route_stock) or a "
+        "YAML file",
     )
     p.add_argument("--robots", type=int, metavar="N", help="robots amiro1..N with generated orders")
     p.add_argument("--seed", type=int, metavar="S", help="override the scenario's seed")

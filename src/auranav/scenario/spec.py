@@ -49,7 +49,13 @@ SCENARIO_KEYS = frozenset(
 )
 """Top-level keys this module adds to the simulator's scenario input."""
 
-BUILTIN_SCENARIOS: tuple[str, ...] = ("default", "thesis_lap", "thesis_stock")
+BUILTIN_SCENARIOS: tuple[str, ...] = (
+    "default",
+    "thesis_lap",
+    "thesis_stock",
+    "route_lap",
+    "route_stock",
+)
 """Scenarios shipped in ``auranav/scenario/builtin/<name>.yaml``."""
 
 DEFAULT_TIME_LIMIT_S = 900.0
