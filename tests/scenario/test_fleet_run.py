@@ -187,3 +187,35 @@ def test_issue_6_unknown_station_and_blocked_spur_fail_with_reasons_in_time() ->
 def test_issue_6_thesis_routes_succeed_with_the_default_preset(name: str) -> None:
     fleet = FleetRun(load_scenario(name))
     assert_all_succeeded(fleet.run())
+
+
+@pytest.mark.slow
+def test_thesis_preset_closed_loop_on_the_thesis_runs() -> None:
+    # Stock 2 -> Assembly 2 with the original's gains: done, with the low precision the thesis
+    # admits (measured 6.0 mm mean against about 1 mm for the default preset)
+    stock = FleetRun(load_scenario("thesis_stock")).run()
+    (order,) = stock.orders
+    assert order.status == "succeeded", order.reason
+    assert 2.0 < order.mean_xte_mm < 15.0
+    # thesis_lap starts on Assembly 2 facing away from its route. The thesis's drive law keeps
+    # the forward speed at half or more even facing backwards (v = s L (1.5 - |dphi| / (pi/2)),
+    # |dphi| clamped to pi/2: the original method, reproduced), so the robot turns round on an
+    # arc that leaves the side loop's +-0.06 m band at once (the thesis's band was +-0.25 m).
+    lap = FleetRun(load_scenario("thesis_lap")).run()
+    (order,) = lap.orders
+    assert order.status == "failed"
+    assert "left the tolerance band (+-0.060 m)" in order.reason
+    assert order.end_s - order.start_s < 10.0
+    # facing along its route, the same preset drives the whole lap (measured 6.8 mm mean)
+    _, along = run(
+        {
+            "world": "aal",
+            "seed": 1,
+            "time_limit_s": 300,
+            "preset": "thesis",
+            "robots": [{"name": "amiro1", "station": "Assembly 2"}],
+            "orders": [{"robot": "amiro1", "to": "Assembly 2"}],
+        }
+    )
+    assert_all_succeeded(along)
+    assert 2.0 < along.orders[0].mean_xte_mm < 15.0
