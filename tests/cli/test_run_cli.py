@@ -46,6 +46,12 @@ def test_json_output_schema_and_unknown_station_fails_with_reason(tmp_path, caps
         "min_separation_m",
         "queue_waits",
         "overtakes",
+        "passes",
+        "deadlocks",
+        "throughput_orders_per_h",
+        "activity_s",
+        "parked",
+        "time_limit_s",
         "sim_time_s",
         "wall_time_s",
         "real_time_factor",
@@ -65,6 +71,10 @@ def test_json_output_schema_and_unknown_station_fails_with_reason(tmp_path, caps
     assert first["mean_xte_mm"] < 2.0
     assert second["status"] == "failed" and "unknown station 'Atlantis'" in second["reason"]
     assert out["collisions"] == 0 and out["sim_time_s"] < 120
+    assert set(out["passes"]) == {"count", "largest_offset_m", "list"}
+    assert set(out["deadlocks"]) == {"detected", "resolved", "unresolved", "open"}
+    assert set(out["activity_s"]["amiro1"]) == {"moving", "following", "queued", "held", "parked"}
+    assert out["throughput_orders_per_h"] > 0
     assert (tmp_path / "log" / "tracking.csv").read_text().startswith("time_s,robot,")
     assert json.loads((tmp_path / "log" / "events.json").read_text())["collisions"] == []
     assert (tmp_path / "v.gif").stat().st_size > 0
@@ -76,3 +86,17 @@ def test_bad_video_suffix_is_a_usage_error(capsys):
         main(["run", "thesis_stock", "--video", "x.avi"])
     assert info.value.code == 2
     assert ".gif or .mp4" in capsys.readouterr().err
+
+
+def test_robots_beyond_the_world_capacity_are_refused_with_the_capacity(capsys):
+    with pytest.raises(SystemExit) as info:
+        main(["run", "--robots", "42"])
+    assert info.value.code == 2
+    err = capsys.readouterr().err
+    assert "--robots 42 is beyond the aal world's capacity: 41 robots" in err
+    assert "36 on the 9.51 m loop at a 0.26 m headway, 5 on stations" in err
+
+
+def test_world_check_prints_the_capacity(capsys):
+    assert main(["world", "check", "oval"]) == 0
+    assert "capacity: 29 robots (26 on the 6.97 m loop" in capsys.readouterr().out

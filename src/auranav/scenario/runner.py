@@ -6,9 +6,10 @@ schema controller (the five motor schemas at their preset rates) and a plan sequ
 (10 Hz), the mission planner (10 Hz) holding every order, and the fleet's traffic manager
 (``/traffic/permit``: one robot per two-way spur, merges yield to transit traffic). A robot that
 starts on the loop between tags is routed from its pose (a start mark of the topology). A robot
-left without orders on a spur or on a station another order needs parks on a free one-way side
-loop's station (:meth:`FleetRun.park_idle`, 1 Hz). The run ends when every scenario order has
-ended or at the scenario's time limit (orders still open then fail with that reason). A seed
+left without orders on a spur or on a station another order needs, or whose order failed, parks
+on a free one-way side loop's station (:class:`~auranav.planning.parking.FleetParking`, 1 Hz).
+The run ends when every scenario order has ended or at the run's time limit (the scenario's per
+order times the most orders of one robot; orders still open then fail with that reason). A seed
 gives one run.
 
 Figures come from :mod:`auranav.scenario.metrics` on the noise-free tracking log; the leg being
@@ -20,33 +21,35 @@ from __future__ import annotations
 import logging
 import math
 from collections import deque
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from auranav.errors import InputError
 from auranav.planning.config import PlanningConfig, TrafficConfig
-from auranav.planning.messages import OrderReport, OrderStatus
+from auranav.planning.messages import OrderReport
 from auranav.planning.mission_planner import MissionPlanner, order_leg_keys
+from auranav.planning.parking import FleetParking
 from auranav.planning.path_sequencer import PathSequencer, PlanningError
 from auranav.planning.plan_sequencer import PlanSequencer
-from auranav.planning.traffic import TrafficManager, serve_traffic, traffic_map_from_graph
+from auranav.planning.traffic_manager import TrafficManager, serve_traffic
+from auranav.planning.traffic_map import traffic_map_from_graph
 from auranav.planning.world_topology import WorldTopology
+from auranav.scenario.fleet_activity import FleetActivity, activity_of
 from auranav.scenario.metrics import (
     LegInterval,
     LoopCoordinate,
     cross_track,
     min_separation_m,
-    overtakes,
+    passes,
     queue_waits,
 )
 from auranav.scenario.sim_rig import ProgressBar, SimRig
-from auranav.scenario.spec import Scenario
+from auranav.scenario.spec import Scenario, nominal_speed_mps
 from auranav.scenario.summary import OrderRecord, RunSummary
 from auranav.schemas.controller import SchemaController
 from auranav.services.beacon import Beacon, serve_beacon
 from auranav.services.field_server import FieldServer, LegFields
-from auranav.services.topology import TagRole
 from auranav.sim.robot_spec import RobotSpec
 from auranav.sim.tracking_log import TrackingLog
 from auranav.types import Points
@@ -62,8 +65,8 @@ START_ON_STATION_M = 0.02
 """A robot starting this close to a station tag starts on that station."""
 PARK_CHECK_HZ = 1.0
 """Rate at which robots without orders are checked for parking."""
-PARKERS_PER_STATION = 2
-"""Most robots parked on one one-way station's side track (one on it, one waiting behind)."""
+ACTIVITY_HZ = 5.0
+"""Rate at which each robot's activity (moving, following, ...) is sampled."""
 
 
 @dataclass
@@ -135,10 +138,12 @@ class FleetRun:
         serve_beacon(bus, Beacon(self.topology))
         self.path_sequencer = PathSequencer(self.topology)
         config = planning or PlanningConfig(time_limit_s=scenario.time_limit_s)
-        self.traffic = TrafficManager(
-            traffic_map_from_graph(self.graph), traffic or TrafficConfig(), bus.clock
+        traffic_config = traffic or replace(
+            TrafficConfig(), nominal_speed_mps=nominal_speed_mps(scenario.schema_config)
         )
+        self.traffic = TrafficManager(traffic_map_from_graph(self.graph), traffic_config, bus.clock)
         self.traffic.attach(bus, [robot.name for robot in scenario.robots])
+        self.traffic.add_to(executor)
         serve_traffic(bus, self.traffic)
         self.mission = MissionPlanner(self.path_sequencer, bus.clock, config)
         self._starts = {robot.name: self._start_location(robot) for robot in scenario.robots}
@@ -177,19 +182,25 @@ class FleetRun:
             self.mission.add_robot(sequencer, self._starts[robot.name])
             self._legs[robot.name] = _LegLog(robot.name)
         self.mission.add_to(executor)
+        self.traffic.abort_robot = lambda robot, reason: self.sequencers[robot].abort(reason)
         executor.add(self._watch_legs, rate_hz=50.0, name="leg-watch")
-        executor.add(self.park_idle, rate_hz=PARK_CHECK_HZ, name="parking")
+        self.activity = FleetActivity(self.sequencers)
+        executor.add(self._sample_activity, rate_hz=ACTIVITY_HZ, name="activity")
         self.records: list[OrderRecord] = []
         self._pending: dict[str, deque[tuple[str, OrderRecord]]] = {}
         self._running: dict[str, OrderRecord] = {}  # robot -> its scenario order now open
         self._ready_s: dict[str, float] = {}
         executor.add(self.feed_orders, rate_hz=10.0, name="orders")
         self._reports: dict[int, OrderRecord] = {}
-        self._open: dict[int, OrderReport] = {}
-        self._parking: dict[str, int] = {}  # robot -> station tag it parks on (order running)
-        self.parked: dict[str, str] = {}
-        """Where each robot without orders stands, and why (for humans)."""
         self.mission.on_report.append(self._on_report)
+        self.parking = FleetParking(
+            self.mission,
+            self.traffic,
+            self.topology,
+            scenario.time_limit_s,
+            has_more=lambda robot: bool(self._pending.get(robot)),
+        )
+        executor.add(self.parking.tick, rate_hz=PARK_CHECK_HZ, name="parking")
 
     # --- wiring helpers -------------------------------------------------------------------------
 
@@ -250,17 +261,6 @@ class FleetRun:
             )
 
     def _on_report(self, report: OrderReport) -> None:
-        if report.status.terminal:
-            self._open.pop(report.order_id, None)
-        else:
-            self._open[report.order_id] = report
-        self.traffic.needed_stations = self._needed()
-        if report.status.terminal and self._parking.get(report.robot) == report.order_id:
-            if report.status is OrderStatus.SUCCEEDED:
-                del self._parking[report.robot]  # parked; checked again if its station is needed
-            else:
-                self._parking[report.robot] = -1  # never retried
-                self.parked[report.robot] = f"parking failed: {report.reason}"
         record = self._reports.get(report.order_id)
         if record is None:
             return
@@ -273,6 +273,34 @@ class FleetRun:
         if report.status.terminal and self._running.get(report.robot) is record:
             del self._running[report.robot]
             self._ready_s[report.robot] = self.rig.clock.now_s() + self.scenario.dwell_s
+
+    def _sample_activity(self) -> None:
+        self.activity.sample(
+            self.rig.clock.now_s(),
+            {
+                name: activity_of(seq.busy, seq.waiting if seq.busy else "")
+                for name, seq in self.sequencers.items()
+            },
+        )
+
+    @property
+    def parked(self) -> dict[str, str]:
+        """Where each robot without orders stands or parks, and why (for the run log)."""
+        return self.parking.parked
+
+    @property
+    def run_time_limit_s(self) -> float:
+        """The run's time limit: the scenario's per order, times the most orders of one robot.
+
+        Every order keeps the scenario's ``time_limit_s`` from its start; the run as a whole
+        may last that long for each order of its busiest robot, so a full line shows up as
+        lower throughput, not as orders cut by the clock. The run still ends as soon as every
+        order has ended.
+        """
+        per_robot: dict[str, int] = {}
+        for order in self.scenario.orders:
+            per_robot[order.robot] = per_robot.get(order.robot, 0) + 1
+        return self.scenario.time_limit_s * max((1, *per_robot.values()))
 
     # --- running --------------------------------------------------------------------------------
 
@@ -304,6 +332,7 @@ class FleetRun:
         now = self.rig.clock.now_s()
         for robot, pending in self._pending.items():
             while pending and robot not in self._running and now >= self._ready_s.get(robot, 0.0):
+                self.parking.relocate(robot)
                 to, record = pending.popleft()
                 self._running[robot] = record
                 report = self.mission.submit(robot, to)
@@ -313,99 +342,6 @@ class FleetRun:
     def orders_ended(self) -> bool:
         """Return whether every scenario order has ended (parking moves do not count)."""
         return all(record.status in ("succeeded", "failed") for record in self.records)
-
-    def park_idle(self) -> None:
-        """Send robots without orders off spurs and off stations that other orders need.
-
-        The traffic manager decides whether a robot may stay (a one-way side loop's station no
-        running order goes to); otherwise the robot gets a parking order to such a station:
-        the nearest one ahead that nobody stands on or parks on, else the one with the fewest
-        robots (it then waits behind the robot standing there, on the side track, off the
-        loop; at most :data:`PARKERS_PER_STATION` robots per station). Robots on the loop stay
-        where they are (transit traffic overtakes them). When no station is left the robot
-        stays, and :attr:`parked` says so.
-        """
-        traffic_map = self.traffic.map
-        for name in self.mission.robots:
-            at = self.mission.location(name)
-            busy = not self.mission.idle(name) or self._pending.get(name)
-            if busy or name in self._parking or at is None:
-                continue
-            info = self.topology.tags.get(at)
-            if info is None or info.role is not TagRole.STATION:
-                continue
-            needed = self._needed()
-            self.traffic.needed_stations = needed
-            choice = self.traffic.parking(name, at, needed)
-            station = self.path_sequencer.station_name(at)
-            if choice.stay:
-                self.parked[name] = choice.reason
-                continue
-            why = "a spur" if self._spur(at) else "needed by another order"
-            users: dict[int, int] = {}
-            for other in self.mission.robots:
-                where = self._parking_target(other)
-                if where is None and other != name and self.mission.idle(other):
-                    where = self.mission.location(other)
-                if where is not None and other != name:
-                    users[where] = users.get(where, 0) + 1
-            here, _ = traffic_map.loop_position(traffic_map.tags_m[at])
-            free = [
-                track
-                for track in traffic_map.side_tracks
-                if not track.two_way
-                and track.station_tag not in needed
-                and users.get(track.station_tag, 0) < PARKERS_PER_STATION
-            ]
-            if not free:
-                text = f"stays on {station} ({why}): no one-way station left to park on"
-                if self.parked.get(name) != text:
-                    _log.warning("%s %s", name, text)
-                self.parked[name] = text
-                continue
-            best = min(
-                free,
-                key=lambda t: (
-                    users.get(t.station_tag, 0),
-                    traffic_map.behind_m(
-                        here, traffic_map.loop_position(traffic_map.tags_m[t.descent_tag])[0]
-                    ),
-                    t.station_tag,
-                ),
-            )
-            self.traffic.unpark(name)
-            report = self.mission.submit(name, best.station_tag)
-            if report.status is OrderStatus.FAILED:
-                self._parking[name] = -1  # never retried
-                self.parked[name] = f"stays on {station}: parking failed ({report.reason})"
-                continue
-            self._parking[name] = report.order_id
-            self.parked[name] = f"parks on {best.station} ({station} is {why})"
-            if users.get(best.station_tag, 0):
-                self.parked[name] += ", behind the robot standing there"
-
-    def _parking_target(self, robot: str) -> int | None:
-        order_id = self._parking.get(robot, -1)
-        if order_id < 0:
-            return None
-        return self.mission.status(order_id).target_tag
-
-    def _needed(self) -> set[int]:
-        """Return the station tags that running transport orders go to.
-
-        Queued orders do not count (a robot parked on such a station leaves when the order
-        starts, checked every second, long before the other robot arrives), nor do parking
-        orders (a parking robot waits behind one standing there).
-        """
-        parking = set(self._parking.values())
-        return {
-            r.target_tag
-            for r in self._open.values()
-            if r.status is OrderStatus.RUNNING and r.order_id not in parking
-        }
-
-    def _spur(self, station_tag: int) -> bool:
-        return any(t.two_way for t in self.traffic.map.side_tracks if t.station_tag == station_tag)
 
     def states(self) -> dict[str, str]:
         """Return every robot's plan state, with its hold if any (for the video)."""
@@ -434,10 +370,11 @@ class FleetRun:
         RunSummary
         """
         self.submit_orders()
-        bar = ProgressBar(self.scenario.time_limit_s, self.scenario.name) if progress else None
+        limit_s = self.run_time_limit_s
+        bar = ProgressBar(limit_s, self.scenario.name) if progress else None
         timing = self.rig.run(
             self.orders_ended,
-            time_limit_s=self.scenario.time_limit_s,
+            time_limit_s=limit_s,
             video=video,
             video_period_s=video_period_s,
             states=self.states,
@@ -465,8 +402,7 @@ class FleetRun:
         for record in self.records:
             if record.status in ("queued", "running"):
                 record.reason = (
-                    f"scenario time limit of {self.scenario.time_limit_s:g} s reached "
-                    f"while {record.status}"
+                    f"run time limit of {self.run_time_limit_s:g} s reached while {record.status}"
                 )
                 if record.status == "running":
                     record.end_s = now
@@ -496,6 +432,7 @@ class FleetRun:
                 end = record.end_s if math.isfinite(record.end_s) else sim_time_s
                 busy.setdefault(record.robot, []).append((record.start_s, end))
         loop = LoopCoordinate(concatenate(self.graph.graph, list(self.graph.loop)))
+        overtake_list = passes(tracks, loop)
         config = self.scenario.sim.config
         noise = config.noise
         perception = self.scenario.schema_config.perception
@@ -523,7 +460,12 @@ class FleetRun:
             collisions=len(self.rig.driver.events),
             min_separation_m=min_separation_m(tracks),
             queue_waits=len(queue_waits(tracks, busy)),
-            overtakes=len(overtakes(tracks, loop)),
+            overtakes=len(overtake_list),
+            passes=overtake_list,
+            activity=self.activity.seconds,
+            parked=dict(self.parking.parked),
+            time_limit_s=self.run_time_limit_s,
+            deadlocks=self.traffic.wait_for.counts(),
             sim_time_s=sim_time_s,
             wall_time_s=wall_time_s,
             pose_source=pose,
