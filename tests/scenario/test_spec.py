@@ -145,7 +145,9 @@ def test_robot_count_errors_name_no_command_line_flag():
 
 
 def test_unknown_scenario_lists_the_builtins():
-    with pytest.raises(UsageError, match="default, thesis_lap, thesis_stock"):
+    with pytest.raises(
+        UsageError, match="default, thesis_lap, thesis_stock, route_lap, route_stock"
+    ):
         load_scenario("nope")
 
 

@@ -55,7 +55,13 @@ from auranav.world.placement import (
 from auranav.world.route_graph import build_route_graph
 from auranav.world.world import World, load_world, resolve_station
 
-BUILTIN_SCENARIOS: tuple[str, ...] = ("default", "thesis_lap", "thesis_stock")
+BUILTIN_SCENARIOS: tuple[str, ...] = (
+    "default",
+    "thesis_lap",
+    "thesis_stock",
+    "route_lap",
+    "route_stock",
+)
 """Scenarios shipped in ``auranav/scenario/builtin/<name>.yaml``."""
 
 __all__ = [

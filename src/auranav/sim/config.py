@@ -5,7 +5,9 @@ from __future__ import annotations
 from dataclasses import field
 from typing import Literal
 
+from auranav.amiro.ring_sensor import RING_NOISE_SD_TICKS
 from auranav.errors import InputError
+from auranav.sim.floor_response import FLOOR_GAIN_SPREAD_SD
 from auranav.validation import Flag, NonNegativeFloat, PositiveFloat, StrictInt, config_model
 
 
@@ -98,9 +100,9 @@ class NoiseConfig:
     """
 
     enabled: Flag = True
-    ring_sd_ticks: NonNegativeFloat = 4.6
+    ring_sd_ticks: NonNegativeFloat = RING_NOISE_SD_TICKS
     floor: Flag = True
-    floor_gain_spread_sd: NonNegativeFloat = 0.05
+    floor_gain_spread_sd: NonNegativeFloat = FLOOR_GAIN_SPREAD_SD
     wheel_slip_sd: NonNegativeFloat = 0.01
     wheel_scale_sd: NonNegativeFloat = 0.005
     pose_fix_sd_m: NonNegativeFloat = 0.003
