@@ -203,7 +203,8 @@ def validate(model: type[_T] | Any, data: Any, *, where: str, at: str = "") -> _
 
 
 def _adapter(model: Any) -> TypeAdapter[Any]:
-    cached = getattr(model, "__auranav_adapter__", None) if isinstance(model, type) else None
+    # the class's own cache only: a subclass must not find its base class's adapter
+    cached = model.__dict__.get("__auranav_adapter__") if isinstance(model, type) else None
     if cached is not None:
         return cached  # type: ignore[no-any-return]
     adapter: TypeAdapter[Any] = TypeAdapter(model)
