@@ -1,7 +1,6 @@
 from __future__ import annotations
 
 import math
-import time
 from collections import Counter
 from pathlib import Path
 
@@ -36,10 +35,8 @@ def test_skeleton_is_one_pixel_wide_and_keeps_holes() -> None:
 @pytest.fixture(scope="module")
 def official(aal_data: Path) -> LineNetwork:
     image = read_map_image(aal_data / "aal" / "assembly_line.png")
-    start = time.perf_counter()
-    net = extract_network(image < 128, GridFrame(2000, 2000, 0.0025))
-    assert time.perf_counter() - start < 5.0  # full resolution in a few seconds at most
-    return net
+    # speed is measured in bench/bench_worlds.py, not asserted here (the machine may be loaded)
+    return extract_network(image < 128, GridFrame(2000, 2000, 0.0025))
 
 
 def test_official_map_gives_the_prototype_topology(official: LineNetwork, aal_data: Path) -> None:

@@ -191,7 +191,7 @@ def test_drawn_world_with_a_junction_the_rules_cannot_orient(tmp_path: Path) -> 
     # a straight branch leaving the loop at a right angle: a T, not a Y fork
     world = load_world(write_world(tmp_path, extra=[line(2.2, 0.6, 2.2, 0.25)]))
     with pytest.raises(
-        InputError, match=r"junction at \(2\.\d+, 0\.\d+\) m is not a Y fork \(branches heading"
+        InputError, match=r"T crossing at \(2\.\d+, 0\.\d+\) m \(branches heading .*outside the"
     ):
         build_route_graph(world)
 

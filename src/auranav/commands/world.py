@@ -9,6 +9,7 @@ import re
 from auranav.errors import InputError
 from auranav.world.route_graph import RouteGraph, build_route_graph
 from auranav.world.routes import LegKind, Route, route
+from auranav.world.track_parameters import derive_track_parameters
 from auranav.world.world import BUILTIN_WORLDS, load_world
 
 
@@ -98,6 +99,8 @@ def _summary(graph: RouteGraph) -> list[str]:
         lines.append(
             f"  {tag.label}: {where}, {', '.join(via) or 'on the loop'}; lap {lap.length_m:.3f} m"
         )
+    lines.append("parameters from the geometry (AAL values are upper limits):")
+    lines.extend(f"  {reason}" for reason in derive_track_parameters(graph).reasons)
     lines.append("edges:")
     for u, v, d in sorted(g.edges(data=True), key=lambda e: (e[0], e[1])):
         role = (
@@ -176,6 +179,7 @@ def _route(args: argparse.Namespace) -> int:
     start = _parse_start(args.start)
     if isinstance(start, tuple) and len(start) not in (2, 3):
         raise InputError(f"a start pose is X,Y or X,Y,HEADING_DEG, got {args.start!r}")
-    for line in format_route(route(graph, start, args.goal)):
+    params = derive_track_parameters(graph).route_params()
+    for line in format_route(route(graph, start, args.goal, params)):
         print(line)
     return 0

@@ -18,6 +18,7 @@ from auranav.errors import InputError
 from auranav.services.topology import LegView, SimpleLeg, TagInfo, TagRole
 from auranav.world.route_graph import RouteGraph
 from auranav.world.routes import LegKind, RouteParams, route
+from auranav.world.track_parameters import derive_track_parameters
 
 
 class WorldTopology:
@@ -28,12 +29,14 @@ class WorldTopology:
     graph : RouteGraph
         The world's route graph.
     params : RouteParams or None
-        Overlap and band widths of the legs (default :class:`RouteParams`).
+        Overlap and band widths of the legs (default: derived from the world's geometry,
+        :func:`auranav.world.track_parameters.derive_track_parameters`; the AAL's values on
+        the AAL and on any roomier world).
     """
 
     def __init__(self, graph: RouteGraph, params: RouteParams | None = None) -> None:
         self.graph = graph
-        self.params = params or RouteParams()
+        self.params = params or derive_track_parameters(graph).route_params()
         self._routes: dict[tuple[int, int], tuple[SimpleLeg, ...]] = {}
         self._poses: dict[int, tuple[float, float, float]] = {}
         forks: dict[int, str] = {}

@@ -54,6 +54,7 @@ from auranav.sim.driver import SimDriver
 from auranav.sim.simulator import AmiroSim
 from auranav.world.leg_fields import LegFieldCache
 from auranav.world.route_graph import build_route_graph
+from auranav.world.track_parameters import derive_track_parameters
 
 REALTIME_SCENARIO = Path(__file__).parent / "launch" / "realtime.yaml"
 """The default scenario with sensor-age limits for components in separate processes."""
@@ -350,12 +351,15 @@ def _planner(host: NodeHost, scenario: Scenario, data_dir: Path) -> PlannerParts
     bus, executor = host.bus, host.executor
     world = scenario.world
     graph = build_route_graph(world)
-    topology = WorldTopology(graph)
+    track = derive_track_parameters(graph)  # bands, overlaps, traffic distances
+    topology = WorldTopology(graph, track.route_params())
     serve_beacon(bus, Beacon(topology))
     path_sequencer = PathSequencer(topology)
     config = PlanningConfig(time_limit_s=scenario.time_limit_s)
     robots = [robot.name for robot in scenario.robots]
-    traffic = TrafficManager(traffic_map_from_graph(graph), TrafficConfig(), bus.clock)
+    traffic = TrafficManager(
+        traffic_map_from_graph(graph), TrafficConfig(**track.traffic_values()), bus.clock
+    )
     traffic.attach(bus, robots)
     serve_traffic(bus, traffic)
     store = OrderStore.in_directory(data_dir)

@@ -54,6 +54,7 @@ from auranav.world.leg_fields import LegFieldCache
 from auranav.world.leg_key import LegKey
 from auranav.world.route_graph import build_route_graph, concatenate
 from auranav.world.routes import leg_polyline
+from auranav.world.track_parameters import derive_track_parameters
 
 _log = logging.getLogger(__name__)
 
@@ -87,7 +88,8 @@ class FleetRun:
         Plan sequencer and mission planner settings; order time limits default to the
         scenario's time limit.
     traffic : TrafficConfig or None
-        Traffic manager settings (default :class:`TrafficConfig`).
+        Traffic manager settings (default :class:`TrafficConfig` with the distances derived
+        from the world's geometry, :meth:`TrackParameters.traffic_values`).
     """
 
     def __init__(
@@ -111,7 +113,8 @@ class FleetRun:
         )
         bus, executor = self.rig.bus, self.rig.executor
         self.graph = build_route_graph(world)
-        self.topology = WorldTopology(self.graph)
+        track = derive_track_parameters(self.graph)  # bands, overlaps, traffic distances
+        self.topology = WorldTopology(self.graph, track.route_params())
         self.fields = LegFieldCache(self.graph)
         self._served: dict[str, LegFields] = {}
         self._polylines: dict[str, Points] = {}
@@ -120,7 +123,9 @@ class FleetRun:
         self.path_sequencer = PathSequencer(self.topology)
         config = planning or PlanningConfig(time_limit_s=scenario.time_limit_s)
         self.traffic = TrafficManager(
-            traffic_map_from_graph(self.graph), traffic or TrafficConfig(), bus.clock
+            traffic_map_from_graph(self.graph),
+            traffic or TrafficConfig(**track.traffic_values()),
+            bus.clock,
         )
         self.traffic.attach(bus, [robot.name for robot in scenario.robots])
         serve_traffic(bus, self.traffic)

@@ -29,6 +29,7 @@ import networkx as nx
 import numpy as np
 
 from auranav.errors import InputError
+from auranav.fields import polyline
 from auranav.types import Points
 from auranav.world.line_network import LineNetwork, extract_network
 from auranav.world.world import Tag, World
@@ -37,12 +38,21 @@ Port = Literal["stem", "arm", "pass", "end"]
 State = tuple[str, str]
 """A directed traversal (from node, to node) of one edge."""
 
+TRACK_CLASS = (
+    "one transit loop; side tracks leave it at Y forks (one stem, two arms along one tangent) "
+    "as one-way side loops or two-way dead-end spurs and never branch again"
+)
+"""The class of tracks the route graph supports, as error messages state it."""
 TAG_SNAP_M = 0.02
 """A tag farther than this from every centre line is an error."""
 _TURN_COST = 1.0e4
 """Metres charged for taking a diverging arm when looking for the transit loop."""
 NODE_SNAP_M = 0.025
 """A tag this close to a junction or dead end sits on that node."""
+FORK_TAG_REACH_M = 0.10
+"""A switch tag serves a fork it is at most this far from (on either branch, either side of
+the tangent point): people put tags where the strokes visibly meet, several centimetres from
+the centre lines' tangent point."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -61,6 +71,9 @@ class RouteGraph:
         The transit loop's nodes in travel order (the first is not repeated at the end).
     tag_nodes : mapping of int to str
         The node of every tag.
+    fork_tags : mapping of str to int
+        The switch tag of every fork where a route leaves or joins the loop (the fork node to
+        the tag id); the tag lies within :data:`FORK_TAG_REACH_M` of the fork, on any branch.
     """
 
     world: World
@@ -68,6 +81,7 @@ class RouteGraph:
     graph: nx.DiGraph
     loop: tuple[str, ...]
     tag_nodes: Mapping[int, str]
+    fork_tags: Mapping[str, int]
     _ports: Mapping[State, Port] = field(repr=False)
     _usable: frozenset[State] = field(repr=False)
 
@@ -137,33 +151,6 @@ def _legal(ports: Mapping[State, Port], arrive: State, leave: State) -> bool:
     return {p_in, p_out} == {"stem", "arm"}
 
 
-def _polyline_length(points: Points) -> float:
-    return float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum()) if len(points) > 1 else 0.0
-
-
-def _project(points: Points, p: np.ndarray) -> tuple[float, float, np.ndarray]:
-    """Return (distance, arclength, foot) of the nearest point of a polyline to p."""
-    a, b = points[:-1], points[1:]
-    ab = b - a
-    denom = np.einsum("ij,ij->i", ab, ab)
-    t = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.where(denom > 0, denom, 1.0), 0.0, 1.0)
-    foot = a + t[:, None] * ab
-    d = np.linalg.norm(foot - p, axis=1)
-    i = int(np.argmin(d))
-    seg = np.linalg.norm(ab, axis=1)
-    s = float(seg[:i].sum() + t[i] * seg[i])
-    return float(d[i]), s, foot[i]
-
-
-def _split(points: Points, s: float) -> tuple[Points, Points]:
-    arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
-    s = float(np.clip(s, 0.0, arc[-1]))
-    p = np.array([np.interp(s, arc, points[:, 0]), np.interp(s, arc, points[:, 1])])
-    first = np.vstack([points[arc < s], p])
-    second = np.vstack([p, points[arc > s]])
-    return first, second
-
-
 def _signed_area(points: Points) -> float:
     x, y = points[:, 0], points[:, 1]
     return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
@@ -177,8 +164,8 @@ def _fork_ports(directions: list[np.ndarray], where: tuple[float, float]) -> lis
 
     if len(directions) != 3:
         raise InputError(
-            f"junction at ({where[0]:.3f}, {where[1]:.3f}) m has {len(directions)} branches: the "
-            "travel rules cannot orient it (forks must be Y forks: one stem, two arms)"
+            f"X crossing at ({where[0]:.3f}, {where[1]:.3f}) m ({len(directions)} lines meet): "
+            f"outside the supported tracks ({TRACK_CLASS})"
         )
     pairs = [(0, 1, 2), (0, 2, 1), (1, 2, 0)]
     i, j, k = min(pairs, key=lambda p: angle(directions[p[0]], directions[p[1]]))
@@ -186,10 +173,11 @@ def _fork_ports(directions: list[np.ndarray], where: tuple[float, float]) -> lis
     stem_a, stem_b = angle(directions[k], directions[i]), angle(directions[k], directions[j])
     if arms >= 90 or min(stem_a, stem_b) <= 120:
         headings = sorted(round(math.degrees(math.atan2(d[1], d[0])) % 360) for d in directions)
+        straight = max(angle(directions[a], directions[b]) for a, b, _ in pairs) > 150
+        what = "T crossing" if straight else "junction that is no Y fork"
         raise InputError(
-            f"junction at ({where[0]:.3f}, {where[1]:.3f}) m is not a Y fork (branches heading "
-            f"{', '.join(map(str, headings))} deg): the travel rules cannot orient it "
-            "(forks must have one stem and two arms leaving along one tangent)"
+            f"{what} at ({where[0]:.3f}, {where[1]:.3f}) m (branches heading "
+            f"{', '.join(map(str, headings))} deg): outside the supported tracks ({TRACK_CLASS})"
         )
     ports: list[Port] = ["arm", "arm", "arm"]
     ports[k] = "stem"
@@ -211,15 +199,6 @@ def _diverging_arms(directions: list[np.ndarray], ports: list[Port]) -> list[boo
     out[b] = True
     out[a] = dev[b] - dev[a] < 10.0
     return out
-
-
-def _direction(points: Points, reach_m: float) -> np.ndarray:
-    arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
-    s = min(reach_m, float(arc[-1]) / 2)
-    p = np.array([np.interp(s, arc, points[:, 0]), np.interp(s, arc, points[:, 1])])
-    d = p - points[0]
-    n = float(np.linalg.norm(d))
-    return d / n if n > 0 else np.array([1.0, 0.0])
 
 
 def build_route_graph(world: World, network: LineNetwork | None = None) -> RouteGraph:
@@ -264,7 +243,9 @@ def build_route_graph(world: World, network: LineNetwork | None = None) -> Route
                 end_ports[end] = "pass"
             continue
         dirs = [
-            _direction(net.edges[e].points if side == 0 else net.edges[e].points[::-1], reach)
+            polyline.direction(
+                net.edges[e].points if side == 0 else net.edges[e].points[::-1], reach
+            )
             for e, side in ends
         ]
         try:
@@ -272,7 +253,9 @@ def build_route_graph(world: World, network: LineNetwork | None = None) -> Route
         except InputError as error:
             raise InputError(f"{where}: {error}") from None
         far = [
-            _direction(net.edges[e].points if side == 0 else net.edges[e].points[::-1], 2 * reach)
+            polyline.direction(
+                net.edges[e].points if side == 0 else net.edges[e].points[::-1], 2 * reach
+            )
             for e, side in ends
         ]
         for end, port, div in zip(ends, fork_ports, _diverging_arms(far, fork_ports), strict=True):
@@ -292,7 +275,7 @@ def build_route_graph(world: World, network: LineNetwork | None = None) -> Route
             node_tags[near_node.id].append(tag.id)
             continue
         nearest = min(
-            ((_project(e.points, p), e.id) for e in net.edges), key=lambda item: item[0][0]
+            ((polyline.project(e.points, p), e.id) for e in net.edges), key=lambda item: item[0][0]
         )
         (dist, s_tag, _), edge_id = nearest
         if dist > TAG_SNAP_M:
@@ -317,7 +300,7 @@ def build_route_graph(world: World, network: LineNetwork | None = None) -> Route
     def add_piece(u: str, v: str, pts: Points, pu: Port, pv: Port, du: bool, dv: bool) -> None:
         nonlocal helper
         if u == v or und.has_edge(u, v):  # keep the graph simple: insert a helper point
-            first, second = _split(pts, _polyline_length(pts) / 2)
+            first, second = polyline.split(pts, polyline.length(pts) / 2)
             mid = f"v{helper}"
             helper += 1
             und.add_node(
@@ -327,7 +310,7 @@ def build_route_graph(world: World, network: LineNetwork | None = None) -> Route
             add_piece(mid, v, second, "pass", pv, False, dv)
             return
         und.add_edge(
-            u, v, points={(u, v): pts, (v, u): pts[::-1].copy()}, length_m=_polyline_length(pts)
+            u, v, points={(u, v): pts, (v, u): pts[::-1].copy()}, length_m=polyline.length(pts)
         )
         ports[(u, v)] = pu
         ports[(v, u)] = pv
@@ -343,7 +326,7 @@ def build_route_graph(world: World, network: LineNetwork | None = None) -> Route
         rest = e.points
         offset = 0.0
         for s_tag, tag in sorted(edge_tags[e.id], key=lambda item: item[0]):
-            first, rest = _split(rest, s_tag - offset)
+            first, rest = polyline.split(rest, s_tag - offset)
             offset = s_tag
             t = f"t{tag.id}"
             und.add_node(t, position_m=tag.position_m, kind="tag", tags=(tag.id,))
@@ -383,6 +366,7 @@ def build_route_graph(world: World, network: LineNetwork | None = None) -> Route
     if ccw != (world.direction == "ccw"):
         cycle = [(v, u) for u, v in reversed(cycle)]
     loop_states = set(cycle)
+    _check_side_tracks(und, ports, {st[0] for st in cycle}, where)
     banned = {(v, u) for u, v in cycle}
     # ---- usable states. Off the loop a robot drives excursions: it leaves the loop at X, may
     # turn round at a station at a dead end, and comes back onto the loop at Y moving on in
@@ -439,9 +423,6 @@ def build_route_graph(world: World, network: LineNetwork | None = None) -> Route
                 loop=False,
                 two_way=False,
             )
-    route_graph = RouteGraph(
-        world, net, graph, tuple(s[0] for s in cycle), tag_nodes, ports, usable
-    )
     for tag in world.stations:
         node = tag_nodes[tag.id]
         if not any(graph.edges[s]["usable"] for s in graph.in_edges(node)):
@@ -454,7 +435,118 @@ def build_route_graph(world: World, network: LineNetwork | None = None) -> Route
                 f"{where}: station {tag.label} cannot be left (no legal drive "
                 f"leads from it back to the loop when it runs {world.direction})"
             )
-    return route_graph
+    loop_order = tuple(s[0] for s in cycle)
+    fork_tags = _assign_fork_tags(world, graph, set(loop_order), where)
+    return RouteGraph(world, net, graph, loop_order, tag_nodes, fork_tags, ports, usable)
+
+
+def _walk(und: nx.Graph, node: str, step: str) -> tuple[str, str]:
+    """Follow the line from ``node`` through ``step`` past helper and tag points.
+
+    Returns the first junction or dead end reached and the node just before it.
+    """
+    prev, here = node, step
+    while und.nodes[here]["kind"] in ("tag", "point") and und.degree(here) == 2:
+        nxt = next(n for n in und.neighbors(here) if n != prev)
+        prev, here = here, nxt
+        if here == node:
+            break
+    return here, prev
+
+
+def _check_side_tracks(
+    und: nx.Graph, ports: Mapping[State, Port], loop: set[str], where: str
+) -> None:
+    """Refuse a side track that branches again.
+
+    Off the loop every junction must be the Y end of a side track: both arms run straight to
+    forks on the loop, the stem to a dead end or to the stem of the track's other Y end.
+    """
+    for node, data in und.nodes(data=True):
+        if data["kind"] != "junction" or node in loop:
+            continue
+        for neighbour in und.neighbors(node):
+            end, before = _walk(und, node, neighbour)
+            port = ports[(node, neighbour)]
+            kind = und.nodes[end]["kind"]
+            if port == "arm":
+                ok = end in loop and kind == "junction"
+            else:
+                ok = kind == "end" or (
+                    kind == "junction" and end not in loop and ports[(end, before)] == "stem"
+                )
+            if not ok:
+                x, y = data["position_m"]
+                raise InputError(
+                    f"{where}: a side track branches again at ({x:.3f}, {y:.3f}) m: outside "
+                    f"the supported tracks ({TRACK_CLASS})"
+                )
+
+
+def _fmt(p: tuple[float, float]) -> str:
+    return f"({p[0]:.3f}, {p[1]:.3f}) m"
+
+
+def _assign_fork_tags(
+    world: World, graph: nx.DiGraph, loop: set[str], where: str
+) -> dict[str, int]:
+    """Give every switch fork (a loop fork a usable side track leaves or joins) its tag.
+
+    Candidates of a fork are the non-station tags within :data:`FORK_TAG_REACH_M` of it. Forks
+    with the fewest candidates choose first, each its nearest candidate not yet taken.
+
+    Raises
+    ------
+    InputError
+        A switch fork without a tag in reach (naming the nearest tag), or one whose only
+        candidates serve another fork (naming both forks and the tag).
+    """
+    switch: dict[str, str] = {}  # fork node -> "leaves" / "joins"
+    for node in loop:
+        if graph.nodes[node]["kind"] != "junction":
+            continue
+        off_out = any(d["usable"] and not d["loop"] for _, _, d in graph.out_edges(node, data=True))
+        off_in = any(d["usable"] and not d["loop"] for _, _, d in graph.in_edges(node, data=True))
+        if off_out or off_in:
+            switch[node] = "leaves" if off_out else "joins"
+    line_tags = [t for t in world.tags if t.station is None]
+    candidates: dict[str, list[Tag]] = {}
+    for fork in switch:
+        p = graph.nodes[fork]["position_m"]
+        near = sorted(
+            (t for t in line_tags if math.dist(t.position_m, p) <= FORK_TAG_REACH_M),
+            key=lambda t: math.dist(t.position_m, p),
+        )
+        candidates[fork] = near
+    taken: dict[int, str] = {}
+    out: dict[str, int] = {}
+    for fork in sorted(switch, key=lambda f: (len(candidates[f]), f)):
+        p = graph.nodes[fork]["position_m"]
+        free = [t for t in candidates[fork] if t.id not in taken]
+        if free:
+            out[fork] = free[0].id
+            taken[free[0].id] = fork
+            continue
+        if candidates[fork]:
+            tag = candidates[fork][0]
+            other = graph.nodes[taken[tag.id]]["position_m"]
+            raise InputError(
+                f"{where}: tag {tag.id} at {_fmt(tag.position_m)} could serve two forks, at "
+                f"{_fmt(p)} and at {_fmt(other)} (both within {FORK_TAG_REACH_M} m): give "
+                "each fork a tag of its own, nearer to it than to the other"
+            )
+        nearest = min(line_tags, key=lambda t: math.dist(t.position_m, p), default=None)
+        hint = (
+            f"; the nearest tag, {nearest.id} at {_fmt(nearest.position_m)}, is "
+            f"{math.dist(nearest.position_m, p):.3f} m away"
+            if nearest is not None
+            else ""
+        )
+        raise InputError(
+            f"{where}: no switch tag within {FORK_TAG_REACH_M} m of the fork at {_fmt(p)} where "
+            f"a side track {switch[fork]} the loop{hint}"
+        )
+    return out
 
 
 def concatenate(graph: nx.DiGraph, path: Iterable[str]) -> Points:

@@ -28,9 +28,10 @@ import networkx as nx
 import numpy as np
 
 from auranav.errors import InputError
+from auranav.fields import polyline
 from auranav.types import Points
 from auranav.world.leg_key import LegFieldParams, LegKey
-from auranav.world.route_graph import RouteGraph, State, concatenate
+from auranav.world.route_graph import FORK_TAG_REACH_M, RouteGraph, State, concatenate
 from auranav.world.world import Tag, resolve_station
 
 POSE_SNAP_M = 0.05
@@ -129,7 +130,7 @@ class Leg:
     @property
     def start_m(self) -> tuple[float, float]:
         """Where the leg starts (its start tag or pose), world metres."""
-        p = _point_at(self.polyline_m, self.overlap_before_m)
+        p = polyline.point_at(self.polyline_m, self.overlap_before_m)
         return (float(p[0]), float(p[1]))
 
 
@@ -163,35 +164,9 @@ class Route:
         return float(sum(leg.length_m for leg in self.legs))
 
 
-def _arc(points: Points) -> np.ndarray:
-    if len(points) < 2:
-        return np.zeros(len(points))
-    return np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
-
-
-def _point_at(points: Points, s: float) -> np.ndarray:
-    arc = _arc(points)
-    s = float(np.clip(s, 0.0, arc[-1]))
-    return np.array([np.interp(s, arc, points[:, 0]), np.interp(s, arc, points[:, 1])])
-
-
 def cut_polyline(points: Points, start_m: float, end_m: float) -> Points:
-    """Return the part of a polyline between two arclengths (interpolated ends).
-
-    Parameters
-    ----------
-    points : (N, 2) float64 array
-        The polyline, metres.
-    start_m, end_m : float
-        Arclengths from its first point, ``start_m < end_m``.
-
-    Returns
-    -------
-    (M, 2) float64 array
-    """
-    arc = _arc(points)
-    inner = points[(arc > start_m) & (arc < end_m)]
-    return np.vstack([_point_at(points, start_m), inner, _point_at(points, end_m)])
+    """Return the part of a polyline between two arclengths (see ``fields.polyline.cut``)."""
+    return polyline.cut(points, start_m, end_m)
 
 
 def leg_polyline(graph: RouteGraph, key: LegKey) -> Points:
@@ -265,19 +240,24 @@ def _make_leg(
     kind: LegKind,
     nodes: list[str],
     head_m: float,
+    tail_m: float,
     start_tag: Tag | None,
     end_tag: Tag,
     params: RouteParams,
 ) -> Leg:
-    """Build a leg over ``nodes``; it starts ``head_m`` into the first edge (a pose)."""
+    """Build a leg over ``nodes``.
+
+    It starts ``head_m`` into the first edge (a pose or a tag beside the line) and ends
+    ``tail_m`` before the end of the last.
+    """
     before, after = _extend(graph, (nodes[0], nodes[1]), (nodes[-2], nodes[-1]), params.overlap_m)
     path = before + nodes + after
     full = concatenate(graph.graph, path)
     back = _length(graph, before + nodes[:1])
-    core = _length(graph, nodes) - head_m
+    core = _length(graph, nodes) - head_m - tail_m
     s_start = back + head_m
     s_end = s_start + core
-    total = float(_arc(full)[-1])
+    total = polyline.length(full)
     start_m = max(0.0, s_start - params.overlap_m)
     end_m = min(total, s_end + params.overlap_m)
     key = LegKey(
@@ -309,23 +289,27 @@ def _tag_of(graph: RouteGraph, node: str) -> Tag | None:
     return graph.world.tag(tags[0]) if tags else None
 
 
-def _switch_index(graph: RouteGraph, nodes: Sequence[str], i: int, forward: bool) -> int | None:
-    """Index of the tag node at ``nodes[i]`` or nearest after (forward) / before it."""
-    step = 1 if forward else -1
-    dist = 0.0
-    j = i
-    while 0 <= j < len(nodes):
-        if _tag_of(graph, nodes[j]) is not None:
-            return j
-        k = j + step
-        if not 0 <= k < len(nodes):
-            return None
-        u, v = (nodes[j], nodes[k]) if forward else (nodes[k], nodes[j])
-        dist += graph.graph.edges[u, v]["length_m"]
-        if dist > SWITCH_REACH_M:
-            return None
-        j = k
-    return None
+def _switch_at(graph: RouteGraph, nodes: Sequence[str], arc: np.ndarray, i: int) -> float:
+    """Arclength along the route where the legs switch at the fork ``nodes[i]``.
+
+    The switch is at the fork's tag (:attr:`RouteGraph.fork_tags`): at its node when the route
+    passes that node near the fork, else at the tag's projection on the route near the fork
+    (the tag sits on the other branch, before or after the tangent point).
+    """
+    tag_id = graph.fork_tags.get(nodes[i])
+    if tag_id is None:
+        x, y = graph.node_position(nodes[i])
+        raise InputError(f"{graph.world.name}: the fork at ({x:.3f}, {y:.3f}) m has no switch tag")
+    node = graph.tag_nodes[tag_id]
+    window = FORK_TAG_REACH_M + 0.05
+    on_route = [j for j, n in enumerate(nodes) if n == node and abs(arc[j] - arc[i]) <= window]
+    if on_route:
+        return float(arc[min(on_route, key=lambda j: abs(arc[j] - arc[i]))])
+    full = concatenate(graph.graph, nodes)
+    lo = max(0.0, float(arc[i]) - window)
+    hi = min(float(arc[-1]), float(arc[i]) + window)
+    _, s_local, _ = polyline.project(cut_polyline(full, lo, hi), graph.world.tag(tag_id).position_m)
+    return lo + s_local
 
 
 def _snap_pose(graph: RouteGraph, pose: Sequence[float]) -> list[tuple[State, float]]:
@@ -455,66 +439,63 @@ def _split_route(
 ) -> list[Leg]:
     edges = list(zip(nodes[:-1], nodes[1:], strict=True))
     on_loop = [bool(graph.graph.edges[e]["loop"]) for e in edges]
-    where = graph.world.name
+    arc = np.concatenate(
+        [[0.0], np.cumsum([float(graph.graph.edges[e]["length_m"]) for e in edges])]
+    )
     if not any(on_loop):
-        return [_make_leg(graph, LegKind.DESCEND, nodes, head_m, start_tag, goal_tag, params)]
+        return _simple_legs(graph, LegKind.DESCEND, nodes, head_m, 0.0, start_tag, goal_tag, params)
     a = on_loop.index(True)  # first loop edge: nodes[a] is the gateway
     b = len(on_loop) - 1 - on_loop[::-1].index(True)  # last loop edge: nodes[b + 1] the descent
-    cuts: list[tuple[int, LegKind]] = []  # (node index where a leg ends, kind of that leg)
+    cuts: list[tuple[float, Tag, LegKind]] = []  # (arclength, tag, kind of the leg ending there)
+    begin_s = head_m
     if a > 0:
-        g = _switch_index(graph, nodes, a, forward=True)
-        if g is None or g > b + 1:
-            x, y = graph.node_position(nodes[a])
-            raise InputError(
-                f"{where}: no tag at the fork ({x:.3f}, {y:.3f}) m where the route "
-                "joins the loop: the leave leg cannot end there"
-            )
-        cuts.append((g, LegKind.LEAVE))
+        s_g = _switch_at(graph, nodes, arc, a)
+        cuts.append((s_g, graph.world.tag(graph.fork_tags[nodes[a]]), LegKind.LEAVE))
     d = b + 1
+    s_d = float(arc[-1])
     if d < len(nodes) - 1:
-        dd = _switch_index(graph, nodes, d, forward=False)
-        if dd is None or (cuts and dd < cuts[-1][0]):
+        s_d = _switch_at(graph, nodes, arc, d)
+        if cuts and s_d <= cuts[-1][0]:
             x, y = graph.node_position(nodes[d])
             raise InputError(
-                f"{where}: no tag at the fork ({x:.3f}, {y:.3f}) m where the route "
-                "leaves the loop: the descend leg cannot start there"
+                f"{graph.world.name}: the switch tag of the fork ({x:.3f}, {y:.3f}) m where the "
+                "route leaves the loop lies before the one where it joined it"
             )
-        d = dd
-    first = cuts[-1][0] if cuts else 0
     exits = {
         u
         for u, v, data in graph.graph.edges(data=True)
         if data["usable"] and not data["loop"] and u in set(graph.loop)
     }
-    for i in range(first + 1, d):
+    for i in range(max(a, 1), d):
         if nodes[i] in exits:
-            j = _switch_index(graph, nodes, i, forward=False)
-            if j is not None and first < j < d and (not cuts or j > cuts[-1][0]):
-                cuts.append((j, LegKind.TRANSIT))
-    if d > (cuts[-1][0] if cuts else 0):
-        cuts.append((d, LegKind.TRANSIT))
+            s_x = _switch_at(graph, nodes, arc, i)
+            last = cuts[-1][0] if cuts else begin_s
+            if last + 1e-6 < s_x < s_d - 1e-6:
+                cuts.append((s_x, graph.world.tag(graph.fork_tags[nodes[i]]), LegKind.TRANSIT))
     if d < len(nodes) - 1:
-        cuts.append((len(nodes) - 1, LegKind.DESCEND))
+        cuts.append((s_d, graph.world.tag(graph.fork_tags[nodes[d]]), LegKind.TRANSIT))
+        cuts.append((float(arc[-1]), goal_tag, LegKind.DESCEND))
+    else:
+        cuts.append((float(arc[-1]), goal_tag, LegKind.TRANSIT))
     legs: list[Leg] = []
-    begin = 0
     begin_tag = start_tag
-    for end, kind in cuts:
-        end_tag = _tag_of(graph, nodes[end])
-        assert end_tag is not None
-        if end == len(nodes) - 1:
-            end_tag = goal_tag
+    for end_s, end_tag, kind in cuts:
+        i0 = max(int(np.searchsorted(arc, begin_s + 1e-9, side="right")) - 1, 0)
+        i0 = min(i0, len(nodes) - 2)
+        i1 = max(int(np.searchsorted(arc, end_s - 1e-9, side="left")), i0 + 1)
         legs.extend(
             _simple_legs(
                 graph,
                 kind,
-                nodes[begin : end + 1],
-                head_m if begin == 0 else 0.0,
+                nodes[i0 : i1 + 1],
+                max(begin_s - float(arc[i0]), 0.0),
+                max(float(arc[i1]) - end_s, 0.0),
                 begin_tag,
                 end_tag,
                 params,
             )
         )
-        begin, begin_tag = end, end_tag
+        begin_s, begin_tag = end_s, end_tag
     return legs
 
 
@@ -523,12 +504,13 @@ def _simple_legs(
     kind: LegKind,
     nodes: list[str],
     head_m: float,
+    tail_m: float,
     start_tag: Tag | None,
     end_tag: Tag,
     params: RouteParams,
 ) -> list[Leg]:
     """One leg over ``nodes``, split at the tag nearest its middle while it is not simple."""
-    leg = _make_leg(graph, kind, nodes, head_m, start_tag, end_tag, params)
+    leg = _make_leg(graph, kind, nodes, head_m, tail_m, start_tag, end_tag, params)
     if _is_simple(graph, leg):
         return [leg]
     inner = [i for i in range(1, len(nodes) - 1) if _tag_of(graph, nodes[i]) is not None]
@@ -544,6 +526,6 @@ def _simple_legs(
     i = min(inner, key=lambda i: abs(_length(graph, nodes[: i + 1]) - mid))
     tag = _tag_of(graph, nodes[i])
     assert tag is not None
-    return _simple_legs(graph, kind, nodes[: i + 1], head_m, start_tag, tag, params) + _simple_legs(
-        graph, kind, nodes[i:], 0.0, tag, end_tag, params
-    )
+    return _simple_legs(
+        graph, kind, nodes[: i + 1], head_m, 0.0, start_tag, tag, params
+    ) + _simple_legs(graph, kind, nodes[i:], 0.0, tail_m, tag, end_tag, params)
