@@ -25,6 +25,7 @@ import logging
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass, field
+from dataclasses import fields as dataclass_fields
 from pathlib import Path
 
 import numpy as np
@@ -358,7 +359,9 @@ def _planner(host: NodeHost, scenario: Scenario, data_dir: Path) -> PlannerParts
     config = PlanningConfig(time_limit_s=scenario.time_limit_s)
     robots = [robot.name for robot in scenario.robots]
     traffic = TrafficManager(
-        traffic_map_from_graph(graph), TrafficConfig(**track.traffic_values()), bus.clock
+        traffic_map_from_graph(graph),
+        TrafficConfig(**track.traffic_values([f.name for f in dataclass_fields(TrafficConfig)])),
+        bus.clock,
     )
     traffic.attach(bus, robots)
     serve_traffic(bus, traffic)

@@ -21,6 +21,7 @@ import logging
 import math
 from collections import deque
 from dataclasses import dataclass
+from dataclasses import fields as dataclass_fields
 
 import numpy as np
 
@@ -124,7 +125,10 @@ class FleetRun:
         config = planning or PlanningConfig(time_limit_s=scenario.time_limit_s)
         self.traffic = TrafficManager(
             traffic_map_from_graph(self.graph),
-            traffic or TrafficConfig(**track.traffic_values()),
+            traffic
+            or TrafficConfig(
+                **track.traffic_values([f.name for f in dataclass_fields(TrafficConfig)])
+            ),
             bus.clock,
         )
         self.traffic.attach(bus, [robot.name for robot in scenario.robots])

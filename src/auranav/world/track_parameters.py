@@ -20,6 +20,7 @@ through :meth:`TrackParameters.traffic_values` (field names of that config).
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -94,15 +95,25 @@ class TrackParameters:
             side_band_m=self.side_band_m,
         )
 
-    def traffic_values(self) -> dict[str, float]:
-        """Return the ``TrafficConfig`` fields this world sets (name -> value)."""
-        return {
+    def traffic_values(self, known: Iterable[str] | None = None) -> dict[str, float]:
+        """Return the ``TrafficConfig`` fields this world sets (name -> value).
+
+        Parameters
+        ----------
+        known : iterable of str, optional
+            Keep only these names (the fields the caller's config class has).
+        """
+        values = {
             "on_loop_m": self.on_loop_m,
             "near_loop_m": self.near_loop_m,
             "spur_region_margin_m": self.spur_region_margin_m,
             "fork_clearance_m": self.fork_clearance_m,
             "parking_spacing_m": self.parking_spacing_m,
         }
+        if known is None:
+            return values
+        keep = set(known)
+        return {k: v for k, v in values.items() if k in keep}
 
 
 def _resample(points: Points, closed: bool) -> tuple[Points, np.ndarray]:
