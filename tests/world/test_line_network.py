@@ -35,7 +35,6 @@ def test_skeleton_is_one_pixel_wide_and_keeps_holes() -> None:
 @pytest.fixture(scope="module")
 def official(aal_data: Path) -> LineNetwork:
     image = read_map_image(aal_data / "aal" / "assembly_line.png")
-    # speed is measured in bench/bench_worlds.py, not asserted here (the machine may be loaded)
     return extract_network(image < 128, GridFrame(2000, 2000, 0.0025))
 
 
