@@ -40,6 +40,28 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     check.add_argument("world", help="world YAML file or built-in name")
     check.add_argument("--png", metavar="FILE", help="also draw the graph over the map to FILE")
     check.set_defaults(handler=_check)
+    init = sub.add_parser(
+        "init",
+        help="propose a world file for a drawn map: stations and switch tags, labelled PNG",
+        description=(
+            "Read a map image, find the track (transit loop, forks, side tracks, crossbars) and "
+            "write a world file to edit: a station at every crossbar and dead end (Station 1, "
+            "2, ...), a switch tag at every fork where a route leaves or joins the loop, and a "
+            "PNG of the proposal with every tag labelled (OUT with .labels.png for .yaml)."
+        ),
+    )
+    init.add_argument("image", help="map image (PNG; black lines on white)")
+    init.add_argument(
+        "--resolution", type=float, required=True, metavar="M", help="metres per pixel"
+    )
+    init.add_argument(
+        "--direction", choices=("ccw", "cw"), default="ccw", help="travel sense of the loop"
+    )
+    init.add_argument("--out", default="world.yaml", metavar="FILE", help="world file to write")
+    init.add_argument(
+        "--force", action="store_true", help="overwrite OUT if it exists (never the image)"
+    )
+    init.set_defaults(handler=_init)
     rt = sub.add_parser(
         "route",
         help="print the legs of the route between two stations",
@@ -132,6 +154,48 @@ def _check(args: argparse.Namespace) -> int:
         print(line)
     if args.png:
         print(f"wrote {path}")
+    return 0
+
+
+def _init(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    import yaml
+
+    from auranav.fields.grid_frame import GridFrame
+    from auranav.files import atomic_write
+    from auranav.world.drawing import draw_route_graph
+    from auranav.world.proposal import proposal_spec, propose_world
+    from auranav.world.world import make_world, read_map_image
+
+    image_path = Path(args.image)
+    out = Path(args.out)
+    if out.suffix.lower() not in (".yaml", ".yml"):
+        raise InputError(f"--out must name a .yaml file, got {out}")
+    if out.exists() and not args.force:
+        raise InputError(f"{out} exists; pass --force to overwrite it")
+    if not (math.isfinite(args.resolution) and args.resolution > 0):
+        raise InputError(
+            f"--resolution must be a positive number of metres per pixel, got {args.resolution}"
+        )
+    image = read_map_image(image_path)
+    frame = GridFrame(image.shape[0], image.shape[1], float(args.resolution))
+    world = make_world(out.stem, image, frame, args.direction, [], source=out)
+    proposal = propose_world(world)
+    try:
+        relative = str(image_path.resolve().relative_to(out.resolve().parent))
+    except ValueError:
+        relative = str(image_path.resolve())
+    spec = proposal_spec(proposal, relative)
+    text = yaml.safe_dump(spec, sort_keys=False)
+    atomic_write(out, lambda tmp: tmp.write_text(text, encoding="utf-8"))
+    picture = draw_route_graph(proposal.graph, out.with_name(out.stem + ".labels.png"))
+    stations = proposal.world.stations
+    forks = [t for t in proposal.world.tags if t.station is None]
+    print(f"wrote {out}: {len(stations)} stations, {len(forks)} switch tags")
+    for t in proposal.world.tags:
+        print(f"  {t.label}: ({t.x_m:.3f}, {t.y_m:.3f}) m")
+    print(f"wrote {picture} (the proposal over the map, every tag labelled)")
     return 0
 
 

@@ -456,6 +456,30 @@ def _circle_distance(
     return (kappa * qq - 2.0 * nq) / (1.0 + root)  # type: ignore[no-any-return]
 
 
+def _circle_distance_jacobian(
+    q: NDArray[np.float64], theta: float, kappa: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Derivatives of :func:`_circle_distance` by T (N, 2), by the tangent angle and by kappa.
+
+    The normal is ``(-sin theta, cos theta)``; q is relative to T.
+    """
+    normal = np.array([-math.sin(theta), math.cos(theta)])
+    dnormal = np.array([-math.cos(theta), -math.sin(theta)])
+    nq = q @ normal
+    mq = q @ dnormal
+    qq = np.einsum("ij,ij->i", q, q)
+    root = np.sqrt(np.maximum(1.0 - 2.0 * kappa * nq + kappa**2 * qq, 0.0))
+    safe = np.maximum(root, 1e-12)
+    a = kappa * qq - 2.0 * nq
+    b = 1.0 + root
+    da_dt = -2.0 * kappa * q + 2.0 * normal
+    db_dt = (kappa * normal - kappa**2 * q) / safe[:, None]
+    d_t = (da_dt * b[:, None] - a[:, None] * db_dt) / (b**2)[:, None]
+    d_theta = (-2.0 * mq * b - a * (-kappa * mq / safe)) / b**2
+    d_kappa = (qq * b - a * ((-nq + kappa * qq) / safe)) / b**2
+    return d_t, d_theta, d_kappa
+
+
 def _fit_fork(
     stem: NDArray[np.float64],
     arms: tuple[NDArray[np.float64], NDArray[np.float64]],
@@ -505,7 +529,27 @@ def _fit_fork(
                 ]
             )
 
-        fit = least_squares(residuals, params, method="lm", x_scale=[w, w, 0.1, 0.01, 0.01, 0.01])
+        def jacobian(
+            x: NDArray[np.float64], stem_pts: NDArray[np.float64] = stem_pts
+        ) -> NDArray[np.float64]:
+            blocks = (stem_pts, arm_pts[0], arm_pts[1])
+            rows = []
+            for k, pts in enumerate(blocks):
+                d_t, d_theta, d_kappa = _circle_distance_jacobian(pts - x[:2], x[2], x[3 + k])
+                block = np.zeros((len(pts), 6))
+                block[:, :2] = d_t
+                block[:, 2] = d_theta
+                block[:, 3 + k] = d_kappa
+                rows.append(block)
+            return np.vstack(rows)
+
+        fit = least_squares(
+            residuals,
+            params,
+            jac=jacobian,  # type: ignore[arg-type]
+            method="lm",
+            x_scale=[w, w, 0.1, 0.01, 0.01, 0.01],
+        )
         if not fit.success or not np.all(np.isfinite(fit.x)):
             return None
         params = fit.x

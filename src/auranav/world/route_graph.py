@@ -201,7 +201,9 @@ def _diverging_arms(directions: list[np.ndarray], ports: list[Port]) -> list[boo
     return out
 
 
-def build_route_graph(world: World, network: LineNetwork | None = None) -> RouteGraph:
+def build_route_graph(
+    world: World, network: LineNetwork | None = None, *, fork_tags: bool = True
+) -> RouteGraph:
     """Build the route graph of a world.
 
     Parameters
@@ -210,6 +212,9 @@ def build_route_graph(world: World, network: LineNetwork | None = None) -> Route
         Map and tags.
     network : LineNetwork, optional
         The world's line network, if already extracted (else extracted from ``world.image``).
+    fork_tags : bool
+        Give every switch fork its tag (and raise when one has none); False leaves
+        :attr:`RouteGraph.fork_tags` empty (``world init`` proposes the tags).
 
     Returns
     -------
@@ -436,8 +441,8 @@ def build_route_graph(world: World, network: LineNetwork | None = None) -> Route
                 f"leads from it back to the loop when it runs {world.direction})"
             )
     loop_order = tuple(s[0] for s in cycle)
-    fork_tags = _assign_fork_tags(world, graph, set(loop_order), where)
-    return RouteGraph(world, net, graph, loop_order, tag_nodes, fork_tags, ports, usable)
+    chosen = _assign_fork_tags(world, graph, set(loop_order), where) if fork_tags else {}
+    return RouteGraph(world, net, graph, loop_order, tag_nodes, chosen, ports, usable)
 
 
 def _walk(und: nx.Graph, node: str, step: str) -> tuple[str, str]:
@@ -485,6 +490,34 @@ def _check_side_tracks(
 
 def _fmt(p: tuple[float, float]) -> str:
     return f"({p[0]:.3f}, {p[1]:.3f}) m"
+
+
+def switch_forks(graph: nx.DiGraph, loop: Iterable[str]) -> dict[str, str]:
+    """Return the forks where a route leaves or joins the loop (the leg logic switches there).
+
+    Parameters
+    ----------
+    graph : networkx.DiGraph
+        A route graph's ``graph``.
+    loop : iterable of str
+        The transit loop's nodes.
+
+    Returns
+    -------
+    dict of str to str
+        Fork node -> ``"leaves"`` (a usable side track starts there) or ``"joins"``.
+    """
+    out: dict[str, str] = {}
+    for node in loop:
+        if graph.nodes[node]["kind"] != "junction":
+            continue
+        off_out = any(
+            d["usable"] and not d["loop"] for _, _, d in graph.out_edges(node, data=True)
+        )
+        off_in = any(d["usable"] and not d["loop"] for _, _, d in graph.in_edges(node, data=True))
+        if off_out or off_in:
+            out[node] = "leaves" if off_out else "joins"
+    return out
 
 
 def _assign_fork_tags(

@@ -297,7 +297,7 @@ def world_from_mapping(
     map_spec = spec.get("map")
     if not isinstance(map_spec, Mapping):
         raise InputError(f"{where}: needs a 'map' mapping with resolution and origin (and image)")
-    extra = map_spec.keys() - {"image", "resolution", "origin"}
+    extra = map_spec.keys() - {"image", "svg", "scale", "resolution", "origin"}
     if extra:
         raise InputError(f"{where}: map has unknown key(s) {', '.join(sorted(map(str, extra)))}")
     resolution = map_spec.get("resolution")
@@ -320,10 +320,33 @@ def world_from_mapping(
         raise InputError(f"{where}: map origin must be [x, y] in metres, got {origin!r}")
     origin_m = (float(origin[0]), float(origin[1]))
     has_image, has_layout = "image" in map_spec, "layout" in spec
-    if has_image == has_layout:
-        raise InputError(f"{where}: give exactly one of map.image (a picture) and layout (vectors)")
+    has_svg = "svg" in map_spec
+    if has_image + has_layout + has_svg != 1:
+        raise InputError(
+            f"{where}: give exactly one of map.image (a picture), map.svg (a vector drawing) "
+            "and layout (vectors)"
+        )
+    if "scale" in map_spec and not has_svg:
+        raise InputError(f"{where}: map.scale (metres per SVG user unit) needs map.svg")
     layout = None
-    if has_image:
+    if has_svg:
+        from auranav.world.svg_map import read_svg_map
+
+        scale = map_spec.get("scale")
+        if scale is not None and (
+            not isinstance(scale, int | float) or isinstance(scale, bool) or not scale > 0
+        ):
+            raise InputError(
+                f"{where}: map scale must be positive metres per SVG user unit, got {scale!r}"
+            )
+        svg_path = Path(str(map_spec["svg"]))
+        if not svg_path.is_absolute():
+            svg_path = (base_dir or Path.cwd()) / svg_path
+        image = read_svg_map(
+            svg_path, float(resolution), scale_m=None if scale is None else float(scale)
+        )
+        frame = GridFrame(image.shape[0], image.shape[1], float(resolution), origin_m)
+    elif has_image:
         image_path = Path(str(map_spec["image"]))
         if not image_path.is_absolute():
             image_path = (base_dir or Path.cwd()) / image_path
