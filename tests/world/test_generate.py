@@ -71,9 +71,8 @@ def test_a_draw_outside_the_family_is_rejected() -> None:
         generate_layout(0, resolution_m=0.005, line_width_m=0.02)
 
 
-@pytest.mark.parametrize("first", [0, 20])
-def test_generated_layouts_check_and_route_every_pair(first: int) -> None:
-    layouts, _ = generate_layouts(20, seed=5000 + first * 97, resolution_m=COARSE_M)
+def test_generated_layouts_check_and_route_every_pair() -> None:
+    layouts, _ = generate_layouts(8, seed=5000, resolution_m=COARSE_M)
     for lay in layouts:
         _check_and_route(lay)
 

@@ -188,7 +188,11 @@ def _init(args: argparse.Namespace) -> int:
         relative = str(image_path.resolve())
     spec = proposal_spec(proposal, relative)
     text = yaml.safe_dump(spec, sort_keys=False)
-    atomic_write(out, lambda tmp: tmp.write_text(text, encoding="utf-8"))
+
+    def write(tmp: Path) -> None:
+        tmp.write_text(text, encoding="utf-8")
+
+    atomic_write(out, write)
     picture = draw_route_graph(proposal.graph, out.with_name(out.stem + ".labels.png"))
     stations = proposal.world.stations
     forks = [t for t in proposal.world.tags if t.station is None]

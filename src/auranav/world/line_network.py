@@ -459,7 +459,7 @@ def _circle_distance(
 def _circle_distance_jacobian(
     q: NDArray[np.float64], theta: float, kappa: float
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """Derivatives of :func:`_circle_distance` by T (N, 2), by the tangent angle and by kappa.
+    """Return the derivatives of :func:`_circle_distance` by T (N, 2), tangent angle, kappa.
 
     The normal is ``(-sin theta, cos theta)``; q is relative to T.
     """
@@ -546,7 +546,7 @@ def _fit_fork(
         fit = least_squares(
             residuals,
             params,
-            jac=jacobian,  # type: ignore[arg-type]
+            jac=jacobian,
             method="lm",
             x_scale=[w, w, 0.1, 0.01, 0.01, 0.01],
         )

@@ -511,9 +511,7 @@ def switch_forks(graph: nx.DiGraph, loop: Iterable[str]) -> dict[str, str]:
     for node in loop:
         if graph.nodes[node]["kind"] != "junction":
             continue
-        off_out = any(
-            d["usable"] and not d["loop"] for _, _, d in graph.out_edges(node, data=True)
-        )
+        off_out = any(d["usable"] and not d["loop"] for _, _, d in graph.out_edges(node, data=True))
         off_in = any(d["usable"] and not d["loop"] for _, _, d in graph.in_edges(node, data=True))
         if off_out or off_in:
             out[node] = "leaves" if off_out else "joins"
