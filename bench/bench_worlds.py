@@ -84,26 +84,14 @@ def _wall(cmd: list[str]) -> float:
 
 
 def _fleet_row(layouts: list[GeneratedLayout], folder: Path, targets: Targets) -> None:
+    from auranav.scenario.generated import generated_scenario
     from auranav.scenario.runner import FleetRun
-    from auranav.scenario.spec import parse_scenario, with_robot_count
 
     worst_xte = 0.0
     all_done = True
     collisions = 0
     for layout in layouts:
-        world_file = folder / f"{layout.name}-fleet.yaml"
-        world_file.write_text(yaml.safe_dump(layout.spec(), sort_keys=False))
-        first = next(t for t in layout.tags if t.station)
-        data = {
-            "name": layout.name,
-            "world": str(world_file),
-            "seed": 1,
-            "time_limit_s": 1500,
-            "dwell_s": 2,
-            "preset": "default",
-            "robots": [{"name": "amiro1", "station": first.station}],
-        }
-        scenario = with_robot_count(parse_scenario(data, base=folder), 3)
+        scenario = generated_scenario(layout, folder, robots=3)
         summary = FleetRun(scenario).run()
         ok = sum(1 for o in summary.orders if o.status == "succeeded")
         xte = max((o.mean_xte_mm for o in summary.orders), default=float("nan"))

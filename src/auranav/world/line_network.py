@@ -31,6 +31,7 @@ from numpy.typing import NDArray
 from scipy.ndimage import gaussian_filter1d
 
 from auranav.errors import InputError
+from auranav.fields import polyline
 from auranav.fields.grid_frame import GridFrame
 from auranav.types import BoolGrid, Points
 from auranav.world.skeleton import neighbour_codes, skeletonize
@@ -164,35 +165,11 @@ class _Graph:
         return edge.b if edge.a == n else edge.a
 
 
-def _arclength(pts: NDArray[np.float64]) -> NDArray[np.float64]:
-    if len(pts) < 2:
-        return np.zeros(len(pts))
-    return np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
-
-
-def _length(pts: NDArray[np.float64]) -> float:
-    return float(_arclength(pts)[-1]) if len(pts) else 0.0
-
-
-def _point_at(pts: NDArray[np.float64], s: float) -> NDArray[np.float64]:
-    arc = _arclength(pts)
-    s = min(max(s, 0.0), float(arc[-1]))
-    return np.array([np.interp(s, arc, pts[:, 0]), np.interp(s, arc, pts[:, 1])])
-
-
-def _cut(pts: NDArray[np.float64], s0: float, s1: float) -> NDArray[np.float64]:
-    """Return the part of a polyline between arclengths s0 < s1 (interpolated ends)."""
-    arc = _arclength(pts)
-    inner = pts[(arc > s0) & (arc < s1)]
-    return np.vstack([_point_at(pts, s0), inner, _point_at(pts, s1)])
-
-
-def _direction(pts: NDArray[np.float64], reach: float) -> NDArray[np.float64]:
-    """Return the unit vector from the first point to the point ``reach`` along it."""
-    s = min(reach, _length(pts) / 2)
-    d = _point_at(pts, s) - pts[0]
-    norm = float(np.linalg.norm(d))
-    return d / norm if norm > 0 else np.array([1.0, 0.0])
+_arclength = polyline.arclength
+_length = polyline.length
+_point_at = polyline.point_at
+_cut = polyline.cut
+_direction = polyline.direction
 
 
 def _angle_deg(u: NDArray[np.float64], v: NDArray[np.float64]) -> float:
