@@ -51,6 +51,10 @@ def test_world_init_writes_a_world_that_checks(
     assert (tmp_path / "mine.labels.png").stat().st_size > 1000
     graph = build_route_graph(load_world(out))
     assert len(graph.fork_tags) == 8
+    assert main(["world", "check", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "parameters from the geometry" in printed
+    assert "transit band 0.135 m: 0.45 x loop clearance 0.300 m" in printed  # the narrow loop
     assert main([*args, "--out", str(out)]) != 0
     assert "exists; pass --force" in capsys.readouterr().err
     assert len(yaml.safe_load(out.read_text())["tags"]) == 12  # nothing lost
