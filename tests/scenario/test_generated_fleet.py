@@ -14,6 +14,7 @@ LAYOUTS, _ = generate_layouts(10, seed=40, resolution_m=0.004)
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(1800)
 @pytest.mark.parametrize("layout", LAYOUTS, ids=[lay.name for lay in LAYOUTS])
 def test_three_robots_do_a_round_each(layout, tmp_path: Path) -> None:
     summary = FleetRun(generated_scenario(layout, tmp_path, robots=3, seed=1)).run()

@@ -78,10 +78,13 @@ def test_generated_layouts_check_and_route_every_pair() -> None:
 
 
 @pytest.mark.slow
-def test_two_hundred_generated_layouts_check_and_route_every_pair() -> None:
-    layouts, rejected = generate_layouts(200, seed=0, resolution_m=COARSE_M)
+@pytest.mark.timeout(1800)
+@pytest.mark.parametrize("chunk", range(10))
+def test_two_hundred_generated_layouts_check_and_route_every_pair(chunk: int) -> None:
+    # 200 layouts in ten chunks of 20 (seeds 0.. in order; chunk k takes the k-th twenty)
+    layouts, _ = generate_layouts(20 * (chunk + 1), seed=0, resolution_m=COARSE_M)
     failures = []
-    for lay in layouts:
+    for lay in layouts[20 * chunk :]:
         try:
             _check_and_route(lay)
         except Exception as error:  # noqa: BLE001 - collect them all, report every one
