@@ -153,3 +153,32 @@ def test_order_leg_keys_chain_a_robots_orders_and_skip_the_unplannable():
     keys = order_leg_keys(paths, a, ["station_b", "no such station", "Station A"])
     assert keys == there + back and there and back
     assert order_leg_keys(paths, a, []) == []
+
+
+def test_cancel_a_running_order_stops_the_robot_and_the_next_starts_from_its_last_tag():
+    rig = Rig()
+    planner = planner_for(rig)
+    seen: list[tuple[int, OrderStatus, int | None]] = []
+    planner.on_report.append(lambda r: seen.append((r.order_id, r.status, planner.location(ROBOT))))
+    planner.submit(ROBOT, "Station B")
+    queued = planner.submit(ROBOT, "Station B")
+    dropped = planner.submit(ROBOT, "Station A")
+    rig.run(0.3)
+    drive_through(rig, 2, 6)
+    report = planner.cancel(1, "operator")
+    assert (report.status, report.reason) == (OrderStatus.CANCELLED, "operator")
+    assert rig.sequencer.state == "failed"
+    rig.run(0.02)  # the cancels arrive (before the planner's next tick starts the next order)
+    assert rig.schemas.active == frozenset()  # the robot stopped
+    # the store-side listener hears the cancel with the robot's new location already known
+    assert seen[-1] == (1, OrderStatus.CANCELLED, 6)
+    assert planner.cancel(dropped.order_id).status is OrderStatus.CANCELLED  # out of the queue
+    assert planner.status(dropped.order_id).reason == ""
+    assert planner.cancel(1, "again") == report  # an ended order stays as it ended
+    rig.run(0.3)
+    assert planner.status(queued.order_id).status is OrderStatus.RUNNING
+    assert rig.sequencer.plan.start_tag == 6  # from where the cancelled order left it
+    rig.run(0.5)
+    assert planner.status(dropped.order_id).status is OrderStatus.CANCELLED  # never started
+    with pytest.raises(InputError, match="unknown order 9"):
+        planner.cancel(9)

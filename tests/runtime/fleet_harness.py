@@ -42,6 +42,14 @@ RESTART_NICE = 10
 """Niceness of a node the test starts again, until it is READY."""
 CLIENT_NICE = 10
 """Niceness of the ``auranav order``/``status`` clients the tests run."""
+STARTUP_S = 240.0
+"""Longest wall time for a fleet (or one node) to start: imports and route graphs of several
+processes at once, beside other work (58 s seen with load 16 on 2 cores)."""
+MOVING_WITHIN_S = 60.0
+"""Longest wall time for a robot to start moving after an order or a restart."""
+FLEET_TEST_TIMEOUT_S = 600
+"""pytest-timeout of a fleet test: it covers the module fixture's start-up too. Only a hang
+reaches it; every wait inside has its own, shorter, limit."""
 
 
 class Fleet:
@@ -55,9 +63,13 @@ class Fleet:
         The hub endpoint (a free loopback port).
     launch_text : str
         The launch file, with ``{hub}`` and ``{scenario}`` to fill in.
+    launch_args : tuple of str
+        More arguments of ``auranav launch`` (e.g. ``--restart``).
     """
 
-    def __init__(self, directory: Path, hub: str, launch_text: str) -> None:
+    def __init__(
+        self, directory: Path, hub: str, launch_text: str, launch_args: tuple[str, ...] = ()
+    ) -> None:
         self.directory = directory
         self.hub = hub
         self.file = directory / "fleet.yaml"
@@ -66,11 +78,13 @@ class Fleet:
         self.speed = self.launch.nodes[0][1].speed
         self.launcher = ManagedProcess(
             "launcher",
-            auranav_command("launch", str(self.file), "--log-dir", str(directory / "logs")),
+            auranav_command(
+                "launch", str(self.file), "--log-dir", str(directory / "logs"), *launch_args
+            ),
         )
         self.extra: list[ManagedProcess] = []
 
-    def start(self, timeout_s: float = 90.0) -> None:
+    def start(self, timeout_s: float = STARTUP_S) -> None:
         """Start the launcher and wait for ``fleet up``."""
         self.launcher.start()
         self.launcher.wait_for_line("fleet up", timeout_s=timeout_s)
@@ -97,8 +111,8 @@ class Fleet:
         return self.launched_pid(name)
 
     def launched_pid(self, name: str) -> int:
-        """Return the pid of the launcher's child ``name`` (from its READY line)."""
-        for line in self.launcher.output:
+        """Return the pid of the launcher's child ``name`` (from its latest READY line)."""
+        for line in reversed(self.launcher.output):
             if line.startswith(f"[{name}] READY {name} pid "):
                 return int(line.split()[-1])
         raise AssertionError(f"no pid line of {name}")
@@ -108,7 +122,7 @@ class Fleet:
         os.kill(self.pid_of(name), signal.SIGKILL)
         return time.monotonic()
 
-    def restart(self, name: str, timeout_s: float = 60.0) -> ManagedProcess:
+    def restart(self, name: str, timeout_s: float = STARTUP_S) -> ManagedProcess:
         """Start node ``name`` again (niced until READY, then at its launch niceness)."""
         spec = self.spec(name)
         again = ManagedProcess(
@@ -133,13 +147,18 @@ class Fleet:
 
 
 def running_fleet(
-    tmp_path_factory: pytest.TempPathFactory, folder: str, launch_text: str
+    tmp_path_factory: pytest.TempPathFactory,
+    folder: str,
+    launch_text: str,
+    launch_args: tuple[str, ...] = (),
 ) -> Iterator[Fleet]:
     """Yield a started fleet in a fresh temporary ``folder``; close it whatever happens.
 
     For a module-scoped fixture: ``yield from running_fleet(tmp_path_factory, "fleet", LAUNCH)``.
     """
-    fleet = Fleet(tmp_path_factory.mktemp(folder), free_loopback_endpoint(), launch_text)
+    fleet = Fleet(
+        tmp_path_factory.mktemp(folder), free_loopback_endpoint(), launch_text, launch_args
+    )
     try:
         fleet.start()
         yield fleet
@@ -160,13 +179,13 @@ def restart_planner(fleet: Fleet, client: FleetClient) -> None:
     """``kill -9`` the planner, wait until ``client`` sees it gone, start it again, wait alive."""
     fleet.kill("planner")
     assert client.executor.run_until_done(
-        lambda: PLANNER not in client.components(), timeout_s=5
+        lambda: PLANNER not in client.components(), timeout_s=30
     ), "the killed planner still looks alive"
     fleet.restart("planner")
     wait_until_alive(client, PLANNER)
 
 
-def wait_until_alive(client: FleetClient, component: ComponentId, timeout_s: float = 15.0) -> None:
+def wait_until_alive(client: FleetClient, component: ComponentId, timeout_s: float = 60.0) -> None:
     """Wait until ``client`` sees ``component``'s liveliness token (a READY line comes first)."""
     seen = client.executor.run_until_done(
         lambda: component in client.components(), timeout_s=timeout_s

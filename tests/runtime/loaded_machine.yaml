@@ -1,8 +1,9 @@
 # The runtime tests' scenario: the shipped 'realtime' demo (three robots on their stations) with
 # sensor-age limits for a loaded 2-core machine. Every component runs in its own process and CI
-# runs the whole suite beside other work: a process can wait a second for a core. A stale input
-# is still a fault (the schemas fail the order), only the limit allows for that jitter: 3 s of
-# bus time, i.e. 1.5 s of wall time at the 2x speed of the fleet-round test.
+# runs the whole suite beside other work (other developers' fleets at the same high priority):
+# a process can wait seconds for a core. A stale input is still a fault (the schemas fail the
+# order), only the limit allows for that jitter: 6 s of bus time, i.e. 3 s of wall time at the
+# 2x speed of the fleet-round test (3 s of bus time was seen exceeded with load 16 on 2 cores).
 name: loaded_machine
 description: the realtime demo with sensor-age limits for a loaded machine
 world: aal
@@ -12,8 +13,8 @@ dwell_s: 1
 preset:
   name: default
   overrides:
-    perception: {max_ring_age_s: 3.0, max_floor_age_s: 3.0, max_rfid_age_s: 3.0,
-                 max_odom_age_s: 3.0, max_fix_age_s: 3.0}
+    perception: {max_ring_age_s: 6.0, max_floor_age_s: 6.0, max_rfid_age_s: 6.0,
+                 max_odom_age_s: 6.0, max_fix_age_s: 6.0}
 robots:
   - {name: amiro1, station: Stock 1}
   - {name: amiro2, station: Testing}

@@ -18,10 +18,18 @@ import time
 from collections.abc import Iterator
 
 import pytest
-from fleet_harness import Fleet, fleet_client, restart_planner, running_fleet
+from fleet_harness import (
+    FLEET_TEST_TIMEOUT_S,
+    Fleet,
+    fleet_client,
+    restart_planner,
+    running_fleet,
+)
 
 from auranav.planning.messages import OrderReport, OrderStatus
 from auranav.runtime.client import FleetClient
+
+pytestmark = [pytest.mark.slow, pytest.mark.timeout(FLEET_TEST_TIMEOUT_S)]
 
 LAUNCH = """
 scenario: {scenario}
@@ -38,8 +46,8 @@ nodes:
 """
 ROUND = {"amiro2": "Assembly 1", "amiro3": "Assembly 2", "amiro1": "Stock 2"}
 """Each robot's order, in the order they are submitted (amiro1's by ``auranav order``)."""
-ROUND_WALL_S = 60.0
-"""Longest wall time for the round (about 40 simulated seconds at 2x: 20 s)."""
+ROUND_WALL_S = 240.0
+"""Longest wall time for the round (about 40 simulated seconds at 2x: 20 s on an idle machine)."""
 
 
 @pytest.fixture(scope="module")
@@ -63,12 +71,11 @@ def _wait_all_ended(client: FleetClient, count: int, timeout_s: float) -> list[O
         client.executor.run_for(0.5)
 
 
-@pytest.mark.timeout(150)
 def test_a_fleet_of_3_completes_a_round_of_orders(fleet: Fleet, client: FleetClient) -> None:
     for robot, station in list(ROUND.items())[:2]:
         assert client.submit(robot, station).status is not OrderStatus.FAILED
     follower = fleet.client_process("order", "order", "amiro1", ROUND["amiro1"])
-    follower.wait_for_line(r"^order 3 amiro1 -> Stock 2: running", 30)
+    follower.wait_for_line(r"^order 3 amiro1 -> Stock 2: running", 120)
     follower.kill()  # the client disconnects mid-order, without a goodbye
     assert client.status(3).status is OrderStatus.RUNNING
     orders = _wait_all_ended(client, 3, ROUND_WALL_S)
@@ -80,7 +87,7 @@ def test_a_fleet_of_3_completes_a_round_of_orders(fleet: Fleet, client: FleetCli
             f"{order.ended_s - order.started_s:.1f} s of bus time"
         )
     status = fleet.client_process("status", "status")
-    assert status.wait(timeout_s=30) == 0, status.output
+    assert status.wait(timeout_s=120) == 0, status.output
     text = "\n".join(status.output)
     assert re.search(r"fleet: .*mission_planner", text) and "simulator" in text, text
     for robot in ROUND:
@@ -90,7 +97,6 @@ def test_a_fleet_of_3_completes_a_round_of_orders(fleet: Fleet, client: FleetCli
         assert f"{index:>3} {robot} -> {station}: succeeded" in text, text
 
 
-@pytest.mark.timeout(150)
 def test_planner_kill_9_and_restart_no_order_lost_or_run_twice(
     fleet: Fleet, client: FleetClient
 ) -> None:
@@ -99,9 +105,9 @@ def test_planner_kill_9_and_restart_no_order_lost_or_run_twice(
     restart_planner(fleet, client)
     after = client.orders()
     assert after == before  # every field: none lost, none new, none started again
-    follower = fleet.client_process("order", "order", "amiro1", "Testing", "--timeout", "60")
-    follower.wait_for_line(r"^order 4 amiro1 -> Testing: (succeeded|failed)", 90)
-    assert follower.wait(timeout_s=10) == 0, follower.output
+    follower = fleet.client_process("order", "order", "amiro1", "Testing", "--timeout", "240")
+    follower.wait_for_line(r"^order 4 amiro1 -> Testing: (succeeded|failed)", 300)
+    assert follower.wait(timeout_s=60) == 0, follower.output
     seen = [line.split(": ")[1] for line in follower.output if line.startswith("order 4 ")]
     # every change it polled, in order (a poll can miss the short queued phase)
     assert seen in (["queued", "running", "succeeded"], ["running", "succeeded"]), seen

@@ -11,7 +11,7 @@ from auranav.runtime.launch_file import load_launch_file
 from auranav.runtime.launcher import member_endpoint, node_command
 from auranav.runtime.nodes import REALTIME_SCENARIO
 
-pytestmark = pytest.mark.timeout(60)
+pytestmark = pytest.mark.timeout(300)  # loading the AAL scenario takes 17 s under load
 
 
 def _write(tmp_path: Path, text: str) -> Path:

@@ -27,10 +27,12 @@ def test_orders_live_through_reopening_and_never_start_twice(tmp_path: Path) -> 
     store.finish(3, "succeeded", "", ended_s=9.0)
     with pytest.raises(OrderStoreError, match="already ended"):
         store.finish(3, "failed", "again", ended_s=10.0)
-    with pytest.raises(OrderStoreError, match="succeeded or failed"):
+    with pytest.raises(OrderStoreError, match="cancelled, not .running."):
         store.finish(2, "running", "", ended_s=10.0)
     store.set_location("amiro2", 1000)
     store.set_location("amiro2", 2000)
+    fourth = store.add("amiro2", "Testing", submitted_s=9.5)
+    assert store.finish(fourth.order_id, "cancelled", "cancelled", ended_s=9.6).terminal
     store.close()  # a crash loses nothing committed: reopen
 
     again = OrderStore.in_directory(tmp_path / "data")
@@ -41,9 +43,10 @@ def test_orders_live_through_reopening_and_never_start_twice(tmp_path: Path) -> 
     assert interrupted.started_s == 4.0 and interrupted.ended_s == 20.0
     assert again.get(third.order_id).status == "succeeded"
     assert again.locations() == {"amiro2": 2000}
-    assert again.add("amiro1", "Assembly 1", submitted_s=21.0).order_id == 4  # never reused
-    assert [o.order_id for o in again.orders(robot="amiro1", statuses=["queued"])] == [2, 4]
-    with pytest.raises(OrderStoreError, match="unknown order 99; the store holds 4"):
+    assert again.get(fourth.order_id).status == "cancelled"  # ended: untouched by recover
+    assert again.add("amiro1", "Assembly 1", submitted_s=21.0).order_id == 5  # never reused
+    assert [o.order_id for o in again.orders(robot="amiro1", statuses=["queued"])] == [2, 5]
+    with pytest.raises(OrderStoreError, match="unknown order 99; the store holds 5"):
         again.get(99)
     with pytest.raises(OrderStoreError, match="unknown order status"):
         again.orders(statuses=["lost"])

@@ -25,11 +25,13 @@ class OrderStatus(enum.Enum):
     """The robot stands on the target station."""
     FAILED = "failed"
     """Ended without reaching the station; ``reason`` says why."""
+    CANCELLED = "cancelled"
+    """Cancelled by a client (``/mission/cancel``); a running robot stopped where it stood."""
 
     @property
     def terminal(self) -> bool:
         """Whether the order has ended."""
-        return self in (OrderStatus.SUCCEEDED, OrderStatus.FAILED)
+        return self in (OrderStatus.SUCCEEDED, OrderStatus.FAILED, OrderStatus.CANCELLED)
 
 
 class PermitKind(enum.Enum):
@@ -115,6 +117,23 @@ class OrderQuery(Message):
 
 
 @dataclass(frozen=True, slots=True)
+class CancelOrder(Message):
+    """Request of the mission planner's ``cancel`` service.
+
+    Parameters
+    ----------
+    order_id : int
+        The order to cancel.
+    reason : str
+        Why, for the report ("" for a plain cancel).
+    """
+
+    TYPE_NAME: ClassVar[str] = "planning.CancelOrder"
+    order_id: int
+    reason: str = ""
+
+
+@dataclass(frozen=True, slots=True)
 class OrderReport(Message):
     """Status of one transport order (reply of ``submit`` and ``status``).
 
@@ -129,7 +148,7 @@ class OrderReport(Message):
     target_tag : int
         The station's tag (``-1`` if the station is unknown).
     status : OrderStatus
-        Queued, running, succeeded or failed.
+        Queued, running, succeeded, failed or cancelled.
     reason : str
         Why it failed ("" otherwise).
     submitted_s, started_s, ended_s : float
@@ -203,6 +222,7 @@ PLANNING_MESSAGE_TYPES: tuple[type[Message], ...] = (
     PlanState,
     SubmitOrder,
     OrderQuery,
+    CancelOrder,
     OrderReport,
     PermitRequest,
     PermitAnswer,
@@ -213,6 +233,8 @@ MISSION_SUBMIT = "/mission/submit"
 """Service: SubmitOrder -> OrderReport (the new order, QUEUED, or FAILED if unknown)."""
 MISSION_STATUS = "/mission/status"
 """Service: OrderQuery -> OrderReport."""
+MISSION_CANCEL = "/mission/cancel"
+"""Service: CancelOrder -> OrderReport (CANCELLED, or the report of an order that had ended)."""
 TRAFFIC_PERMIT = "/traffic/permit"
 """Service: PermitRequest -> PermitAnswer."""
 TRAFFIC_SENDER = "traffic"

@@ -3,12 +3,15 @@
 Orders ``robot -> station`` queue per robot and run one at a time on the robot's plan
 sequencer. Every order ends: it succeeds when the robot stands on the station, fails with the
 plan sequencer's reason when the plan gave up, fails at once when it cannot be planned (unknown
-robot or station, no route), and fails when its time limit passes (the plan is aborted). The
+robot or station, no route), fails when its time limit passes (the plan is aborted), or is
+cancelled (:meth:`MissionPlanner.cancel`: a queued order leaves the queue, a running one's plan
+is aborted, so the robot stops where it stands, and its next order starts from there). The
 planner never waits on anything: :meth:`MissionPlanner.tick` checks limits and starts queued
 orders on the bus's clock.
 
 On the bus (so a client in another process can use it): ``/mission/submit``
-(SubmitOrder -> OrderReport) and ``/mission/status`` (OrderQuery -> OrderReport).
+(SubmitOrder -> OrderReport), ``/mission/status`` (OrderQuery -> OrderReport) and
+``/mission/cancel`` (CancelOrder -> OrderReport).
 """
 
 from __future__ import annotations
@@ -26,8 +29,10 @@ from auranav.bus.executor import Executor, Job
 from auranav.errors import InputError
 from auranav.planning.config import PlanningConfig
 from auranav.planning.messages import (
+    MISSION_CANCEL,
     MISSION_STATUS,
     MISSION_SUBMIT,
+    CancelOrder,
     OrderQuery,
     OrderReport,
     OrderStatus,
@@ -153,6 +158,34 @@ class MissionPlanner:
         """
         return self._robots[robot].location_tag
 
+    def running(self, robot: str) -> int | None:
+        """Return the id of ``robot``'s running order (None if it runs none).
+
+        Parameters
+        ----------
+        robot : str
+            Robot name.
+
+        Returns
+        -------
+        int or None
+        """
+        return self._robots[robot].running
+
+    def sequencer(self, robot: str) -> PlanSequencer:
+        """Return ``robot``'s plan sequencer.
+
+        Parameters
+        ----------
+        robot : str
+            Robot name.
+
+        Returns
+        -------
+        PlanSequencer
+        """
+        return self._robots[robot].sequencer
+
     def idle(self, robot: str) -> bool:
         """Return whether ``robot`` has neither a running nor a queued order.
 
@@ -236,6 +269,37 @@ class MissionPlanner:
             raise InputError(f"unknown order {order_id}; orders 1..{len(self._orders)} exist")
         return report
 
+    def cancel(self, order_id: int, reason: str = "") -> OrderReport:
+        """Cancel order ``order_id``: out of the queue, or its plan aborted (the robot stops).
+
+        Parameters
+        ----------
+        order_id : int
+            From :meth:`submit`.
+        reason : str
+            Why (the report's reason; "" for a plain cancel).
+
+        Returns
+        -------
+        OrderReport
+            CANCELLED; an order that had already ended is returned unchanged.
+
+        Raises
+        ------
+        InputError
+            Unknown order id.
+        """
+        report = self.status(order_id)
+        if report.status.terminal:
+            return report
+        entry = self._robots[report.robot]
+        if entry.running == order_id:
+            self._stop(entry, order_id, OrderStatus.CANCELLED, reason)
+        else:
+            entry.queue.remove(order_id)
+            self._end(order_id, OrderStatus.CANCELLED, reason)
+        return self._orders[order_id]
+
     @property
     def orders(self) -> tuple[OrderReport, ...]:
         """Every order's report, in submission order."""
@@ -265,8 +329,7 @@ class MissionPlanner:
                     hold = sequencer.hold or ("queue" if sequencer.plan_state().hold else "")
                     waiting = f", holding: {hold}" if hold else ""
                     reason = f"time limit of {limit:g} s exceeded in {sequencer.state}{waiting}"
-                    self._finish(entry, order_id, OrderStatus.FAILED, reason)
-                    sequencer.abort(reason)
+                    self._stop(entry, order_id, OrderStatus.FAILED, reason)
             if entry.running is None and entry.queue:
                 self._start(entry, entry.queue.popleft())
 
@@ -309,9 +372,20 @@ class MissionPlanner:
         elif not outcome.success:
             pass  # never left the start: still there
         if entry.running != order_id:
-            return  # already ended (time limit)
+            return  # already ended (time limit, cancel)
         status = OrderStatus.SUCCEEDED if outcome.success else OrderStatus.FAILED
         self._finish(entry, order_id, status, outcome.reason)
+
+    def _stop(self, entry: _Robot, order_id: int, status: OrderStatus, reason: str) -> None:
+        """End a running order from outside its plan: abort the plan, then report.
+
+        The plan's outcome (the last waypoint passed, so where the robot's next order starts)
+        arrives during the abort, before the report, so a listener that stores the robot's
+        location with the report stores the new one.
+        """
+        entry.running = None
+        entry.sequencer.abort(reason or status.value)
+        self._end(order_id, status, reason)
 
     def _finish(self, entry: _Robot, order_id: int, status: OrderStatus, reason: str) -> None:
         entry.running = None
@@ -322,7 +396,7 @@ class MissionPlanner:
             self._orders[order_id], status=status, reason=reason, ended_s=self.clock.now_s()
         )
         self._orders[order_id] = report
-        level = logging.INFO if status is OrderStatus.SUCCEEDED else logging.WARNING
+        level = logging.WARNING if status is OrderStatus.FAILED else logging.INFO
         _log.log(
             level,
             "order %d %s -> %s: %s %s",
@@ -341,7 +415,7 @@ class MissionPlanner:
 
 
 def serve_mission_planner(bus: Bus, planner: MissionPlanner) -> list[ServiceServer[Any, Any]]:
-    """Serve ``/mission/submit`` and ``/mission/status`` on ``bus``.
+    """Serve ``/mission/submit``, ``/mission/status`` and ``/mission/cancel`` on ``bus``.
 
     Parameters
     ----------
@@ -353,7 +427,7 @@ def serve_mission_planner(bus: Bus, planner: MissionPlanner) -> list[ServiceServ
     Returns
     -------
     list of ServiceServer
-        The two servers (``close()`` them to stop).
+        The three servers (``close()`` them to stop).
     """
     return [
         bus.serve(
@@ -363,4 +437,10 @@ def serve_mission_planner(bus: Bus, planner: MissionPlanner) -> list[ServiceServ
             lambda q: planner.submit(q.robot, q.station, q.time_limit_s or None),
         ),
         bus.serve(MISSION_STATUS, OrderQuery, OrderReport, lambda q: planner.status(q.order_id)),
+        bus.serve(
+            MISSION_CANCEL,
+            CancelOrder,
+            OrderReport,
+            lambda q: planner.cancel(q.order_id, q.reason),
+        ),
     ]

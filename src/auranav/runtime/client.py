@@ -22,8 +22,10 @@ from auranav.bus.zenoh_liveliness import FLEET, ComponentId
 from auranav.bus.zenoh_transport import ZenohTransport
 from auranav.errors import AuranavError
 from auranav.planning.messages import (
+    MISSION_CANCEL,
     MISSION_STATUS,
     MISSION_SUBMIT,
+    CancelOrder,
     OrderQuery,
     OrderReport,
     PlanState,
@@ -65,6 +67,7 @@ class FleetClient:
         self.executor = Executor(self.bus)
         self._submit = self.bus.service_client(MISSION_SUBMIT, SubmitOrder, OrderReport)
         self._status = self.bus.service_client(MISSION_STATUS, OrderQuery, OrderReport)
+        self._cancel = self.bus.service_client(MISSION_CANCEL, CancelOrder, OrderReport)
 
     def components(self) -> set[ComponentId]:
         """Return the components alive now.
@@ -125,6 +128,25 @@ class FleetClient:
         """
         future = self._status.call(OrderQuery(order_id), CALL_TIMEOUT_S)
         return self._call(future, f"status of order {order_id}")
+
+    def cancel(self, order_id: int, reason: str = "") -> OrderReport:
+        """Cancel order ``order_id`` (the robot stops where it stands).
+
+        Parameters
+        ----------
+        order_id : int
+            The id from :meth:`submit`.
+        reason : str
+            Why, for the report.
+
+        Returns
+        -------
+        OrderReport
+            CANCELLED, or the unchanged report of an order that had already ended.
+        """
+        self._require_planner()
+        future = self._cancel.call(CancelOrder(order_id, reason), CALL_TIMEOUT_S)
+        return self._call(future, f"cancel of order {order_id}")
 
     def orders(self) -> list[OrderReport]:
         """Return every order the planner's store holds, oldest first.

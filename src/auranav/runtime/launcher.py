@@ -3,8 +3,11 @@
 :class:`Launcher` is the hub of its machine (a zenoh router in this process), starts each node
 as ``auranav node KIND ...`` (a :class:`~auranav.runtime.processes.ManagedProcess` with its log
 in ``log_dir/<node>.log``, echoed with a prefix, at the node's niceness if the file sets one),
-waits for every ``READY`` line, then watches:
-a child that ends is reported (and started again when ``restart`` is on). On SIGINT or SIGTERM
+waits for every ``READY`` line, then watches: a child that ends is reported, and with
+``restart`` (``auranav launch --restart``) started again after a backoff (1 s, doubling up to
+30 s while it keeps dying; back to 1 s once a run lasted a minute). A restarted node counts as
+up again once it prints ``READY`` (the readiness wait; a node that does not within
+:data:`READY_TIMEOUT_S` is killed and restarted). On SIGINT or SIGTERM, also during the start-up,
 it sends SIGTERM to every child, waits the grace period, SIGKILLs what is left, and closes the
 hub. Nothing survives it.
 """
@@ -17,6 +20,7 @@ import signal
 import sys
 import threading
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from types import FrameType
 
@@ -33,8 +37,13 @@ from auranav.runtime.processes import (
 )
 from auranav.runtime.registry import runtime_registry
 
-READY_TIMEOUT_S = 60.0
-"""Longest wait for a node's ``READY`` line."""
+READY_TIMEOUT_S = 300.0
+"""Longest wait for a node's ``READY`` line (imports and route graph of several nodes starting at
+once took 58 s on a loaded 2-core machine)."""
+RESTART_BACKOFF_S = (1.0, 30.0)
+"""First and longest wait before a dead node is started again (doubling in between)."""
+STABLE_RUN_S = 60.0
+"""A node that ran this long before it died is restarted after the first backoff again."""
 WATCH_PERIOD_S = 0.2
 """How often the launcher checks its children."""
 
@@ -87,6 +96,37 @@ def member_endpoint(hub: str) -> str:
     return hub.replace("0.0.0.0", "127.0.0.1").replace("[::]", "127.0.0.1")
 
 
+@dataclass
+class Supervised:
+    """One node of the launcher and its restart bookkeeping.
+
+    Parameters
+    ----------
+    process : ManagedProcess
+        The node's process.
+    started_s : float
+        ``time.monotonic()`` of its latest start.
+    ready : bool
+        Whether it printed ``READY`` since then.
+    restarts : int
+        How often it was started again.
+    backoff_s : float
+        Wait before the next restart.
+    restart_at_s : float or None
+        ``time.monotonic()`` of the pending restart (None: none pending).
+    reported : bool
+        Whether its latest end was logged.
+    """
+
+    process: ManagedProcess
+    started_s: float = 0.0
+    ready: bool = False
+    restarts: int = 0
+    backoff_s: float = RESTART_BACKOFF_S[0]
+    restart_at_s: float | None = None
+    reported: bool = False
+
+
 class Launcher:
     """Run the nodes of one machine of a launch file (see the module docstring).
 
@@ -99,7 +139,7 @@ class Launcher:
     log_dir : Path
         Where each node's log goes.
     restart : bool
-        Start a node again when it ends on its own.
+        Start a node again when it ends on its own (with backoff and a readiness wait).
     echo : bool
         Copy every child's output to stdout, prefixed with its name.
     """
@@ -119,9 +159,14 @@ class Launcher:
         self.log_dir = Path(log_dir)
         self.restart = restart
         self.echo = echo
-        self.children: list[ManagedProcess] = []
+        self.nodes: list[Supervised] = []
         self._stop = threading.Event()
         self._hub: ZenohTransport | None = None
+
+    @property
+    def children(self) -> list[ManagedProcess]:
+        """The node processes, in launch-file order."""
+        return [node.process for node in self.nodes]
 
     def request_stop(self) -> None:
         """Make :meth:`run` shut the fleet down (safe from a signal handler)."""
@@ -136,7 +181,8 @@ class Launcher:
         Raises
         ------
         ProcessError
-            If a node fails to start (everything started so far is stopped again).
+            If a node fails to start (everything started so far is stopped again), or a stop
+            was requested meanwhile.
         """
         assert self.machine is not None
         settings = self.machine.settings
@@ -155,10 +201,21 @@ class Launcher:
                     on_line=self._echo(spec.node_name) if self.echo else None,
                     nice=spec.nice,
                 )
-                self.children.append(child)
+                self.nodes.append(Supervised(child, started_s=time.monotonic()))
                 child.start()
-            for child in self.children:
-                child.wait_for_line(r"^READY ", READY_TIMEOUT_S)
+            for node in self.nodes:
+                deadline = time.monotonic() + READY_TIMEOUT_S
+                while node.process.find_line(r"^READY ") is None:
+                    if self._stop.is_set():
+                        raise ProcessError(node.process.name, "stop requested during start-up")
+                    remaining = deadline - time.monotonic()
+                    wait_s = min(WATCH_PERIOD_S, max(remaining, 0.0))
+                    try:
+                        node.process.wait_for_line(r"^READY ", wait_s)
+                    except ProcessError:
+                        if not node.process.alive() or remaining <= 0:
+                            raise
+                node.ready = True
         except BaseException:
             self.stop()
             raise
@@ -179,16 +236,43 @@ class Launcher:
         while not self._stop.wait(WATCH_PERIOD_S):
             if self._hub is not None:
                 self._hub.deliver()
-            for child in self.children:
-                code = child.returncode()
-                if code is None or getattr(child, "_reported", False):
-                    continue
-                _log.warning("node %s ended with code %s", child.name, code)
-                child._reported = True  # type: ignore[attr-defined]
-                if self.restart:
-                    _log.info("restarting %s", child.name)
-                    child._reported = False  # type: ignore[attr-defined]
-                    child.start()
+            for node in self.nodes:
+                self._supervise(node, time.monotonic())
+
+    def _supervise(self, node: Supervised, now_s: float) -> None:
+        child = node.process
+        if node.restart_at_s is not None:
+            if now_s >= node.restart_at_s:
+                node.restart_at_s = None
+                node.restarts += 1
+                node.ready = False
+                node.reported = False
+                node.started_s = now_s
+                _log.info("restarting %s (restart %d)", child.name, node.restarts)
+                child.start()
+            return
+        code = child.returncode()
+        if code is None:
+            if not node.ready and child.find_line(r"^READY ") is not None:
+                node.ready = True
+                if node.restarts:
+                    _log.info("node %s ready again (restart %d)", child.name, node.restarts)
+            elif not node.ready and now_s - node.started_s > READY_TIMEOUT_S:
+                _log.warning("node %s not ready within %g s: killed", child.name, READY_TIMEOUT_S)
+                child.kill()
+            return
+        if node.reported:
+            return
+        node.reported = True
+        node.ready = False
+        _log.warning("node %s ended with code %s", child.name, code)
+        if not self.restart:
+            return
+        if now_s - node.started_s >= STABLE_RUN_S:
+            node.backoff_s = RESTART_BACKOFF_S[0]
+        node.restart_at_s = now_s + node.backoff_s
+        _log.info("node %s: restart in %g s", child.name, node.backoff_s)
+        node.backoff_s = min(node.backoff_s * 2.0, RESTART_BACKOFF_S[1])
 
     def stop(self) -> None:
         """SIGTERM every child, SIGKILL what is left after the grace period, close the hub."""
@@ -219,7 +303,7 @@ class Launcher:
                 self.start()
             except ProcessError as exc:
                 _log.error("%s", exc)
-                return 1
+                return 0 if self._stop.is_set() else 1
             self.watch()
             return 0
         finally:

@@ -7,6 +7,12 @@ and an executor; the node kind adds its components and liveliness tokens, then
 so the others see the component go). It prints one ``READY <name> pid <pid>`` line once it
 spins, for launchers and tests.
 
+Catching up: a node kind may set a readiness check (:meth:`NodeHost.ready_when`). The host then
+spins without its liveliness tokens until the check passes (e.g. a restarted schema process
+has heard every sensor topic of its robot), and only then declares them and prints ``READY``:
+the others (the planner's schema guard, which sends the held goals again when a token returns;
+a launcher's readiness wait) see the component only once it can work.
+
 Time: every process uses ``WallClock(speed, start_ns=0)`` by default, i.e. the machine's
 monotonic clock (times ``speed``), so stamps of processes on one machine compare without any
 agreement between them. Processes on several machines compare only durations measured each on
@@ -20,6 +26,7 @@ import os
 import signal
 import sys
 import threading
+from collections.abc import Callable
 from types import FrameType
 
 from auranav.bus.bus import Bus
@@ -34,6 +41,8 @@ from auranav.runtime.registry import runtime_registry
 
 STOP_CHECK_HZ = 20.0
 """Rate at which a node re-checks for a stop request (one that came before the spin started)."""
+CATCH_UP_STEP_S = 0.05
+"""Real seconds the host spins between two readiness checks."""
 
 _log = logging.getLogger(__name__)
 
@@ -80,16 +89,45 @@ class NodeHost:
         self.executor = Executor(self.bus)
         self._stop = threading.Event()
         self.executor.add(self._check_stop, rate_hz=STOP_CHECK_HZ, name="stop-check")
+        self._tokens: list[ComponentId] = []
+        self._ready: Callable[[], bool] | None = None
+        self._ready_what = ""
 
     def declare_alive(self, component: ComponentId) -> None:
-        """Hold a liveliness token for ``component`` while this process runs.
+        """Hold a liveliness token for ``component`` while this process runs (once ready).
 
         Parameters
         ----------
         component : ComponentId
             The robot (or fleet) and name of a component this process runs.
         """
-        self.transport.declare_alive(component)
+        self._tokens.append(component)
+
+    def ready_when(self, check: Callable[[], bool], what: str) -> None:
+        """Declare the liveliness tokens and print ``READY`` only once ``check()`` is true.
+
+        Parameters
+        ----------
+        check : callable
+            Called between spins of the executor until it returns True.
+        what : str
+            What the node waits for, for the log.
+        """
+        self._ready = check
+        self._ready_what = what
+
+    def _catch_up(self) -> bool:
+        """Spin until the readiness check passes; return False if a stop came first."""
+        if self._ready is None:
+            return True
+        _log.info("%s: catching up: waiting for %s", self.name, self._ready_what)
+        start_s = self.clock.now_s()
+        while not self._ready():
+            if self._stop.is_set():
+                return False
+            self.executor.run_for(CATCH_UP_STEP_S * self.clock.speed)
+        _log.info("%s: caught up after %.2f s of bus time", self.name, self.clock.now_s() - start_s)
+        return True
 
     def request_stop(self) -> None:
         """Make :meth:`run` return soon (safe from a signal handler or another thread)."""
@@ -116,7 +154,10 @@ class NodeHost:
             for signum in (signal.SIGTERM, signal.SIGINT)
         }
         try:
-            print(f"READY {self.name} pid {os.getpid()}", flush=True)
+            if self._catch_up():
+                for component in self._tokens:
+                    self.transport.declare_alive(component)
+                print(f"READY {self.name} pid {os.getpid()}", flush=True)
             while not self._stop.is_set():
                 self.executor.spin()
         finally:

@@ -24,11 +24,22 @@ from __future__ import annotations
 import logging
 import math
 from collections.abc import Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 
+from auranav.bus import topics
+from auranav.bus.bus import Latest
+from auranav.bus.messages import (
+    FloorValues,
+    Message,
+    Odometry,
+    Pose2D,
+    PoseFix,
+    RfidReading,
+    RingValues,
+)
 from auranav.bus.zenoh_config import ZenohSettings
 from auranav.bus.zenoh_liveliness import FLEET, AliveEvent, ComponentId
 from auranav.errors import InputError
@@ -46,6 +57,7 @@ from auranav.runtime.persistent_planner import PersistentMissionPlanner
 from auranav.runtime.processes import check_niceness
 from auranav.runtime.schema_guard import GUARD_RATE_HZ, SchemaGuard
 from auranav.scenario.spec import Scenario, load_scenario, with_robot_count
+from auranav.schemas.config import PerceptionConfig
 from auranav.schemas.controller import SchemaController
 from auranav.schemas.ids import SchemaId
 from auranav.services.beacon import Beacon, serve_beacon
@@ -54,6 +66,7 @@ from auranav.sim.driver import SimDriver
 from auranav.sim.simulator import AmiroSim
 from auranav.world.leg_fields import LegFieldCache
 from auranav.world.route_graph import build_route_graph
+from auranav.world.world import World
 
 REALTIME_SCENARIO = Path(__file__).parent / "launch" / "realtime.yaml"
 """The default scenario with sensor-age limits for components in separate processes."""
@@ -65,8 +78,18 @@ LAG_WARNING_S = 0.25
 """The simulator node warns when it falls this far (simulated seconds) behind the wall clock."""
 PLAN_STATE_REPEAT_HZ = 2.0
 """The planner republishes every robot's plan state this often (for late listeners)."""
-START_ON_STATION_M = 0.02
-"""A robot starting this close to a station tag starts on that station."""
+ON_STATION_M = 0.06
+"""A robot this close to a station tag stands on that station (a robot that arrived stops with
+its wheels on the crossbar, a few centimetres from the tag; RFID reads within 0.10 m)."""
+STEP_RECORD_HZ = 10.0
+"""Rate at which the planner stores the steps of the running orders."""
+REMOTE_SERVICE_TIMEOUT_S = 2.0
+"""Least timeout (bus seconds) of a schema's beacon calls: the beacon runs in the planner's
+process, and a process on a loaded machine may wait a second for a core (0.5 s in one process)."""
+REMOTE_ACCEPT_TIMEOUT_S = 3.0
+"""Least time (bus seconds) a plan sequencer gives a schema process to accept a goal."""
+REMOTE_TRAFFIC_TIMEOUT_S = 1.0
+"""Least timeout (bus seconds) of a permit request (unanswered: the robot holds, asks again)."""
 
 _log = logging.getLogger(__name__)
 
@@ -142,8 +165,6 @@ class NodeSpec:
         Scenario
             The scenario every process of the fleet agrees on.
         """
-        from dataclasses import replace
-
         scenario = load_scenario(self.scenario)
         if self.seed is not None:
             scenario = replace(scenario, sim=replace(scenario.sim, seed=self.seed))
@@ -314,14 +335,40 @@ def _controller(host: NodeHost, scenario: Scenario, robot: str, schemas: tuple[s
     if robot not in names:
         raise InputError(f"unknown robot {robot!r}; robots of the scenario: {', '.join(names)}")
     hosted = [SchemaId(s) for s in schemas] if schemas else list(SchemaId)
-    controller = SchemaSubset(
-        robot, scenario.schema_config_of(robot), _field_server(scenario), hosted
+    config = scenario.schema_config_of(robot)
+    config = replace(
+        config, service_timeout_s=max(config.service_timeout_s, REMOTE_SERVICE_TIMEOUT_S)
     )
+    controller = SchemaSubset(robot, config, _field_server(scenario), hosted)
     controller.attach(host.bus)
     controller.add_to(host.executor)
     for schema_id in hosted:
         host.declare_alive(ComponentId(robot, schema_id.value))
+    _wait_for_inputs(host, robot, config.perception)
     _log.info("%s: motor schemas %s", robot, ", ".join(s.value for s in hosted))
+
+
+def _wait_for_inputs(host: NodeHost, robot: str, perception: PerceptionConfig) -> None:
+    """Make a controller ready only once every sensor topic of its robot is fresh.
+
+    A restarted schema process that accepted the goals the schema guard sends again before its
+    first messages arrived would fail them as stale; so its liveliness tokens (which make the
+    guard send them) appear only once it has heard, within its own age limits, each topic.
+    """
+    inputs: dict[str, tuple[type[Message], float]] = {
+        topics.pose(robot): (PoseFix, perception.max_fix_age_s),
+        topics.odom(robot): (Odometry, perception.max_odom_age_s),
+        topics.proximity_ring(robot): (RingValues, perception.max_ring_age_s),
+        topics.proximity_floor(robot): (FloorValues, perception.max_floor_age_s),
+        topics.rfid_tag_list(robot): (RfidReading, perception.max_rfid_age_s),
+    }
+    latest: list[tuple[Latest[Message], float]] = [
+        (host.bus.latest(topic, kind), age_s) for topic, (kind, age_s) in inputs.items()
+    ]
+    host.ready_when(
+        lambda: all(x.fresh(age_s) is not None for x, age_s in latest),
+        "fresh messages on " + ", ".join(inputs),
+    )
 
 
 # --- planner --------------------------------------------------------------------------------------
@@ -353,14 +400,14 @@ def _planner(host: NodeHost, scenario: Scenario, data_dir: Path) -> PlannerParts
     topology = WorldTopology(graph)
     serve_beacon(bus, Beacon(topology))
     path_sequencer = PathSequencer(topology)
-    config = PlanningConfig(time_limit_s=scenario.time_limit_s)
+    config = remote_planning_config(PlanningConfig(time_limit_s=scenario.time_limit_s))
     robots = [robot.name for robot in scenario.robots]
     traffic = TrafficManager(traffic_map_from_graph(graph), TrafficConfig(), bus.clock)
     traffic.attach(bus, robots)
     serve_traffic(bus, traffic)
     store = OrderStore.in_directory(data_dir)
-    locations, lost = PersistentMissionPlanner.start_locations(store, bus.clock.now_s())
     planner = MissionPlanner(path_sequencer, bus.clock, config)
+    mission = PersistentMissionPlanner(planner, store)
     rng = np.random.default_rng(scenario.seed + 1)
     sequencers: dict[str, PlanSequencer] = {}
     guards: dict[str, SchemaGuard] = {}
@@ -375,24 +422,35 @@ def _planner(host: NodeHost, scenario: Scenario, data_dir: Path) -> PlannerParts
         sequencer.attach(bus)
         sequencer.add_to(executor)
         sequencers[robot.name] = sequencer
-        location: int | None
-        if robot.name in lost:
-            location = None
-            _log.warning("%s: its order was cut by the restart; position unknown", robot.name)
-        elif robot.name in locations:
-            location = locations[robot.name]
-        else:
-            location = _start_location(world, topology, robot)
-        planner.add_robot(sequencer, location)
         guard = SchemaGuard(bus, host.transport, robot.name)
         executor.add(guard.tick, rate_hz=GUARD_RATE_HZ, name=f"{robot.name}/guard")
         _wait_while_down(sequencer, guard)
         guards[robot.name] = guard
         host.declare_alive(ComponentId(robot.name, "plan_sequencer"))
-    planner.add_to(executor)
-    mission = PersistentMissionPlanner(planner, store)
-    mission.serve(bus)
-    mission.restore()
+    poses = {name: bus.latest(topics.pose(name), PoseFix) for name in robots}
+
+    def relocalise() -> bool:
+        fixes = {name: latest.fresh(config.pose_max_age_s) for name, latest in poses.items()}
+        if any(fix is None for fix in fixes.values()):
+            return False
+        for name, fix in fixes.items():
+            assert fix is not None
+            location = relocalised_tag(world, topology, fix.pose)
+            _log.info(
+                "%s: re-localised at (%.3f, %.3f) m: %s",
+                name,
+                fix.pose.x_m,
+                fix.pose.y_m,
+                path_sequencer.station_name(location) if location >= 0 else "on the line",
+            )
+            planner.add_robot(sequencers[name], location)
+        planner.add_to(executor)
+        mission.serve(bus)
+        mission.restore()
+        executor.add(mission.record_steps, rate_hz=STEP_RECORD_HZ, name="order-steps")
+        return True
+
+    host.ready_when(relocalise, "a live pose of every robot (re-localisation)")
     publishers = {r: bus.publisher(plan_state_topic(r), PlanState) for r in sequencers}
 
     def republish() -> None:
@@ -403,6 +461,51 @@ def _planner(host: NodeHost, scenario: Scenario, data_dir: Path) -> PlannerParts
     host.declare_alive(ComponentId(FLEET, "mission_planner"))
     _log.info("mission planner: robots %s, orders in %s", ", ".join(robots), store.path)
     return PlannerParts(mission, sequencers, guards)
+
+
+def relocalised_tag(world: World, topology: WorldTopology, pose: Pose2D) -> int:
+    """Return where a robot at ``pose`` starts its next plan: a station, or a start mark.
+
+    Parameters
+    ----------
+    world : World
+        The world.
+    topology : WorldTopology
+        The planner's topology (a start mark is added to it).
+    pose : Pose2D
+        The robot's live pose (a tracking fix).
+
+    Returns
+    -------
+    int
+        The tag of the station it stands on (within :data:`ON_STATION_M`), else the id of a
+        new start mark at the pose (routes start there).
+    """
+    for tag in world.stations:
+        if math.hypot(tag.x_m - pose.x_m, tag.y_m - pose.y_m) < ON_STATION_M:
+            return int(tag.id)
+    return topology.add_start_pose(pose.x_m, pose.y_m, pose.theta_rad)
+
+
+def remote_planning_config(config: PlanningConfig) -> PlanningConfig:
+    """Return ``config`` with the timeouts of calls that cross processes at least the remote ones.
+
+    Parameters
+    ----------
+    config : PlanningConfig
+        The planning settings of one process.
+
+    Returns
+    -------
+    PlanningConfig
+        ``accept_timeout_s`` at least :data:`REMOTE_ACCEPT_TIMEOUT_S`, ``traffic_timeout_s``
+        at least :data:`REMOTE_TRAFFIC_TIMEOUT_S`.
+    """
+    return replace(
+        config,
+        accept_timeout_s=max(config.accept_timeout_s, REMOTE_ACCEPT_TIMEOUT_S),
+        traffic_timeout_s=max(config.traffic_timeout_s, REMOTE_TRAFFIC_TIMEOUT_S),
+    )
 
 
 class _GuardedProgress(ProgressMonitor):
@@ -431,10 +534,3 @@ def _wait_while_down(sequencer: PlanSequencer, guard: SchemaGuard) -> None:
     # traffic feedback); until then its monitor is replaced by the guarded one.
     monitor = sequencer._monitor
     sequencer._monitor = _GuardedProgress(monitor.stall_window_s, monitor.stall_distance_m, guard)
-
-
-def _start_location(world, topology: WorldTopology, robot) -> int:  # type: ignore[no-untyped-def]
-    for tag in world.stations:
-        if math.hypot(tag.x_m - robot.x_m, tag.y_m - robot.y_m) < START_ON_STATION_M:
-            return int(tag.id)
-    return topology.add_start_pose(robot.x_m, robot.y_m, robot.heading_rad)

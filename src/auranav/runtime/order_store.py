@@ -1,13 +1,15 @@
 """Orders that survive a restart of the mission planner: a small SQLite store (stdlib sqlite3).
 
-Semantics (at most once): every order gets a store id when submitted and is written before the
+Semantics (exactly once): every order gets a store id when submitted and is written before the
 submitter hears of it; QUEUED -> RUNNING is a compare-and-set (:meth:`OrderStore.mark_running`
 refuses an order that is not queued), and every change is committed at once, so a ``kill -9``
-loses nothing acknowledged. After a restart, :meth:`OrderStore.recover` fails the orders that
-were RUNNING (the robot's plan died with the planner; running it again could run it twice) and
-hands back the QUEUED ones, oldest first, to be started as before. Finished orders are never
-touched again. Each robot's last known tag is kept too, so the restarted planner knows where its
-robots stand.
+loses nothing acknowledged. A running order's *step* (:class:`OrderStep`: the state of its
+plan, the leg driven and the last waypoint passed) is kept as the plan goes on. After a restart
+the orders left RUNNING (:meth:`OrderStore.interrupted`, with their steps) are resumed from where
+their robots stand, never started again from the beginning, and the QUEUED ones are handed back,
+oldest first, to be started as before; :meth:`OrderStore.recover` instead fails the RUNNING
+ones (for a planner that cannot resume). Finished orders are never touched again. Each robot's
+last known tag is kept too.
 
 Usage::
 
@@ -31,8 +33,10 @@ SCHEMA_VERSION = 1
 """Version of the table layout (a store of another version is refused, never rewritten)."""
 STORE_FILE = "orders.sqlite"
 """File name of the store inside its data directory."""
-STATUSES = ("queued", "running", "succeeded", "failed")
+STATUSES = ("queued", "running", "succeeded", "failed", "cancelled")
 """The statuses an order can have (the values of ``planning.OrderStatus``)."""
+TERMINAL_STATUSES = ("succeeded", "failed", "cancelled")
+"""The statuses of an order that has ended (never changed again)."""
 RESTART_REASON = "interrupted by a restart of the mission planner (not run again)"
 """Failure reason of orders that were running when the planner stopped."""
 
@@ -76,7 +80,33 @@ class StoredOrder:
     @property
     def terminal(self) -> bool:
         """Whether the order has ended."""
-        return self.status in ("succeeded", "failed")
+        return self.status in TERMINAL_STATUSES
+
+
+@dataclass(frozen=True)
+class OrderStep:
+    """Where a running order's plan stood when last stored.
+
+    Parameters
+    ----------
+    order_id : int
+        Store id.
+    state : str
+        State of the plan machine (``navigate_to_gateway``, ...).
+    leg_index, leg_count : int
+        The leg driven and the plan's number of legs.
+    last_tag : int
+        Last waypoint passed (-1: none yet).
+    updated_s : float
+        Clock time of the record, seconds.
+    """
+
+    order_id: int
+    state: str
+    leg_index: int
+    leg_count: int
+    last_tag: int
+    updated_s: float
 
 
 _COLUMNS = "order_id, robot, station, status, reason, submitted_s, started_s, ended_s, time_limit_s"
@@ -143,6 +173,12 @@ class OrderStore:
                 f"{self.path}: order store version {row[0]} not supported "
                 f"(this side has {SCHEMA_VERSION})"
             )
+        # added beside the version-1 tables (older stores get it, nothing else changes)
+        db.execute(
+            "CREATE TABLE IF NOT EXISTS steps (order_id INTEGER PRIMARY KEY, state TEXT NOT NULL, "
+            "leg_index INTEGER NOT NULL, leg_count INTEGER NOT NULL, last_tag INTEGER NOT NULL, "
+            "updated_s REAL NOT NULL)"
+        )
 
     # --- orders ---------------------------------------------------------------------------------
 
@@ -271,7 +307,7 @@ class OrderStore:
         ----------
         order_id : int
             A store id.
-        status : {"succeeded", "failed"}
+        status : {"succeeded", "failed", "cancelled"}
             The end.
         reason : str
             Why it failed ("" for success).
@@ -288,8 +324,10 @@ class OrderStore:
         OrderStoreError
             If the status is not terminal or the order has already ended.
         """
-        if status not in ("succeeded", "failed"):
-            raise OrderStoreError(f"an order ends as succeeded or failed, not {status!r}")
+        if status not in TERMINAL_STATUSES:
+            raise OrderStoreError(
+                f"an order ends as {', '.join(TERMINAL_STATUSES)}, not {status!r}"
+            )
         cursor = self._db.execute(
             "UPDATE orders SET status = ?, reason = ?, ended_s = ? "
             "WHERE order_id = ? AND status IN ('queued', 'running')",
@@ -320,6 +358,69 @@ class OrderStore:
             (reason, float(now_s)),
         )
         return self.orders(statuses=("queued",))
+
+    def interrupted(self) -> list[tuple[StoredOrder, OrderStep | None]]:
+        """Return the orders left RUNNING (by a planner that stopped), with their last steps.
+
+        Returns
+        -------
+        list of (StoredOrder, OrderStep or None)
+            Oldest first; the step is None if none was stored.
+        """
+        return [(order, self.step(order.order_id)) for order in self.orders(statuses=("running",))]
+
+    def set_step(
+        self,
+        order_id: int,
+        *,
+        state: str,
+        leg_index: int,
+        leg_count: int,
+        last_tag: int | None,
+        now_s: float,
+    ) -> None:
+        """Store the step a running order's plan is in (committed at once).
+
+        Parameters
+        ----------
+        order_id : int
+            A store id.
+        state : str
+            State of the plan machine.
+        leg_index, leg_count : int
+            The leg driven, the plan's number of legs.
+        last_tag : int or None
+            Last waypoint passed.
+        now_s : float
+            Clock time, seconds.
+        """
+        tag = -1 if last_tag is None else int(last_tag)
+        self._db.execute(
+            "INSERT INTO steps VALUES (?, ?, ?, ?, ?, ?) ON CONFLICT(order_id) DO UPDATE SET "
+            "state = excluded.state, leg_index = excluded.leg_index, "
+            "leg_count = excluded.leg_count, last_tag = excluded.last_tag, "
+            "updated_s = excluded.updated_s",
+            (int(order_id), state, int(leg_index), int(leg_count), tag, float(now_s)),
+        )
+
+    def step(self, order_id: int) -> OrderStep | None:
+        """Return the last stored step of order ``order_id`` (None if none).
+
+        Parameters
+        ----------
+        order_id : int
+            A store id.
+
+        Returns
+        -------
+        OrderStep or None
+        """
+        row = self._db.execute(
+            "SELECT order_id, state, leg_index, leg_count, last_tag, updated_s FROM steps "
+            "WHERE order_id = ?",
+            (int(order_id),),
+        ).fetchone()
+        return None if row is None else OrderStep(*row)
 
     # --- robot locations ------------------------------------------------------------------------
 

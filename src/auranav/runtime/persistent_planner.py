@@ -3,11 +3,15 @@
 :class:`PersistentMissionPlanner` wraps a :class:`~auranav.planning.mission_planner.MissionPlanner`
 without changing it: every order is written to the store before the client hears of it and
 carries the store's id on the bus; the planner's reports update the store (RUNNING once, then
-the end). After a restart :meth:`PersistentMissionPlanner.restore` fails what was running (at
-most once, see :mod:`auranav.runtime.order_store`), forgets where those robots stand (their plan
-died mid-way, so their next orders fail honestly with "position unknown" rather than drive from
-a wrong place) and queues the stored QUEUED orders again. It serves ``/mission/submit`` and
-``/mission/status`` with store ids, like ``serve_mission_planner`` does with the planner's own.
+the end), and :meth:`PersistentMissionPlanner.record_steps` keeps each running order's step
+(plan state, leg, last waypoint). After a restart the caller re-localises every robot from its
+live pose (a station it stands on, or a start mark on the line) and adds it to the planner;
+:meth:`PersistentMissionPlanner.restore` then resumes each order that was running from where
+its robot stands (an order whose robot stands on its target station has arrived: it succeeds,
+it is not driven again) and queues the stored QUEUED orders again, all in submission order:
+nothing lost, nothing run twice. It serves ``/mission/submit``,
+``/mission/status`` and ``/mission/cancel`` with store ids, like ``serve_mission_planner`` does
+with the planner's own.
 
 A client that disconnects mid-order changes nothing: the order lives in the store and the
 planner, not in the client (``auranav order`` only polls ``/mission/status``).
@@ -22,15 +26,17 @@ from auranav.bus.bus import Bus
 from auranav.bus.services import ServiceServer
 from auranav.errors import AuranavError, InputError
 from auranav.planning.messages import (
+    MISSION_CANCEL,
     MISSION_STATUS,
     MISSION_SUBMIT,
+    CancelOrder,
     OrderQuery,
     OrderReport,
     OrderStatus,
     SubmitOrder,
 )
 from auranav.planning.mission_planner import MissionPlanner
-from auranav.runtime.order_store import OrderStore, StoredOrder
+from auranav.runtime.order_store import OrderStep, OrderStore, StoredOrder
 
 _log = logging.getLogger(__name__)
 
@@ -50,47 +56,88 @@ class PersistentMissionPlanner:
         self.planner = planner
         self.store = store
         self._store_id: dict[int, int] = {}  # planner's order id -> store id
+        self._planner_id: dict[int, int] = {}  # store id -> planner's order id
         self._targets: dict[int, int] = {}  # store id -> target tag
+        self._resumed: set[int] = set()  # store ids of interrupted orders driven on
+        self._steps: dict[int, tuple[str, int, int, int | None]] = {}  # store id -> last step
         planner.on_report.append(self._on_report)
 
-    @staticmethod
-    def start_locations(store: OrderStore, now_s: float) -> tuple[dict[str, int], set[str]]:
-        """Recover the store before the robots are added: known locations, robots lost.
-
-        Parameters
-        ----------
-        store : OrderStore
-            The store.
-        now_s : float
-            Clock time, seconds.
-
-        Returns
-        -------
-        locations : dict
-            Robot -> last known tag, for robots whose position is known.
-        lost : set of str
-            Robots whose order was interrupted by the restart (position unknown).
-        """
-        running = store.orders(statuses=("running",))
-        store.recover(now_s=now_s)
-        lost = {order.robot for order in running}
-        locations = {r: t for r, t in store.locations().items() if r not in lost}
-        return locations, lost
-
     def restore(self) -> list[StoredOrder]:
-        """Queue the stored QUEUED orders on the planner again, oldest first.
+        """Resume the interrupted orders and queue the QUEUED ones again, oldest first.
+
+        Call once the robots are added to the planner at their re-localised places.
 
         Returns
         -------
         list of StoredOrder
-            The orders handed over.
+            The orders handed over to the planner (an interrupted order whose robot stands on
+            its target is marked succeeded instead, and not returned).
         """
-        queued = self.store.orders(statuses=("queued",))
-        for order in queued:
+        steps = {order.order_id: step for order, step in self.store.interrupted()}
+        pending = self.store.orders(statuses=("running", "queued"))
+        handed: list[StoredOrder] = []
+        now = self.planner.clock.now_s()
+        for order in pending:
+            if order.order_id in steps:
+                where = self.planner.location(order.robot)
+                step = steps[order.order_id]
+                if where is not None and where == self._target(order):
+                    self.store.finish(order.order_id, "succeeded", "", ended_s=now)
+                    _log.info(
+                        "order %d %s -> %s: arrived while the planner was down (%s)",
+                        order.order_id,
+                        order.robot,
+                        order.station,
+                        _describe(step),
+                    )
+                    continue
+                self._resumed.add(order.order_id)
+                _log.info(
+                    "order %d %s -> %s: resumed from where the robot stands (was %s)",
+                    order.order_id,
+                    order.robot,
+                    order.station,
+                    _describe(step),
+                )
             self._hand_over(order)
-        if queued:
-            _log.info("restored %d queued order(s) from %s", len(queued), self.store.path)
-        return queued
+            handed.append(order)
+        if pending:
+            _log.info(
+                "restored %d order(s) from %s (%d resumed)",
+                len(handed),
+                self.store.path,
+                len(self._resumed),
+            )
+        return handed
+
+    def record_steps(self) -> None:
+        """Store the step of every running order that moved on (schedule it, e.g. at 10 Hz)."""
+        now = self.planner.clock.now_s()
+        for robot in self.planner.robots:
+            planner_id = self.planner.running(robot)
+            order_id = None if planner_id is None else self._store_id.get(planner_id)
+            if order_id is None:
+                continue
+            sequencer = self.planner.sequencer(robot)
+            plan = sequencer.plan
+            step = (
+                sequencer.state,
+                sequencer.leg_index,
+                len(plan.legs) if plan is not None else 0,
+                sequencer.last_tag,
+            )
+            if self._steps.get(order_id) == step:
+                continue
+            self._steps[order_id] = step
+            state, leg_index, leg_count, last_tag = step
+            self.store.set_step(
+                order_id,
+                state=state,
+                leg_index=leg_index,
+                leg_count=leg_count,
+                last_tag=last_tag,
+                now_s=now,
+            )
 
     def submit(self, robot: str, station: str, time_limit_s: float = 0.0) -> OrderReport:
         """Store a new order and queue it on the planner.
@@ -114,6 +161,27 @@ class PersistentMissionPlanner:
         )
         self._hand_over(order)
         return self.status(order.order_id)
+
+    def cancel(self, order_id: int, reason: str = "") -> OrderReport:
+        """Cancel stored order ``order_id`` (see :meth:`MissionPlanner.cancel`).
+
+        Parameters
+        ----------
+        order_id : int
+            A store id.
+        reason : str
+            Why ("" for a plain cancel).
+
+        Returns
+        -------
+        OrderReport
+            From the store: CANCELLED, or unchanged if it had ended.
+        """
+        order = self.store.get(order_id)  # unknown id: OrderStoreError, the client's answer
+        planner_id = self._planner_id.get(order.order_id)
+        if planner_id is not None and not order.terminal:
+            self.planner.cancel(planner_id, reason)  # the report reaches the store
+        return self.status(order_id)
 
     def status(self, order_id: int) -> OrderReport:
         """Return the report of stored order ``order_id``.
@@ -153,7 +221,7 @@ class PersistentMissionPlanner:
         return found
 
     def serve(self, bus: Bus) -> list[ServiceServer[Any, Any]]:
-        """Serve ``/mission/submit`` and ``/mission/status`` (store ids) on ``bus``.
+        """Serve ``/mission/submit``, ``/mission/status``, ``/mission/cancel`` on ``bus``.
 
         Parameters
         ----------
@@ -163,7 +231,7 @@ class PersistentMissionPlanner:
         Returns
         -------
         list of ServiceServer
-            The two servers.
+            The three servers.
         """
         return [
             bus.serve(
@@ -173,11 +241,18 @@ class PersistentMissionPlanner:
                 lambda q: self.submit(q.robot, q.station, q.time_limit_s),
             ),
             bus.serve(MISSION_STATUS, OrderQuery, OrderReport, lambda q: self.status(q.order_id)),
+            bus.serve(
+                MISSION_CANCEL,
+                CancelOrder,
+                OrderReport,
+                lambda q: self.cancel(q.order_id, q.reason),
+            ),
         ]
 
     def _hand_over(self, order: StoredOrder) -> None:
         next_id = len(self.planner.orders) + 1
         self._store_id[next_id] = order.order_id
+        self._planner_id[order.order_id] = next_id
         report = self.planner.submit(order.robot, order.station, order.time_limit_s or None)
         if report.order_id != next_id:  # pragma: no cover - the planner numbers 1, 2, ...
             raise InputError(f"mission planner numbered an order {report.order_id}, not {next_id}")
@@ -189,7 +264,8 @@ class PersistentMissionPlanner:
         if report.target_tag >= 0:
             self._targets[order_id] = report.target_tag
         if report.status is OrderStatus.RUNNING:
-            self.store.mark_running(order_id, started_s=report.started_s)
+            if order_id not in self._resumed:  # a resumed order started before the restart
+                self.store.mark_running(order_id, started_s=report.started_s)
         elif report.status.terminal:
             self.store.finish(order_id, report.status.value, report.reason, ended_s=report.ended_s)
             location = (
@@ -200,3 +276,10 @@ class PersistentMissionPlanner:
 
     def _robots(self) -> tuple[str, ...]:
         return self.planner.robots
+
+
+def _describe(step: OrderStep | None) -> str:
+    if step is None:
+        return "no step stored"
+    tag = f", last waypoint {step.last_tag}" if step.last_tag >= 0 else ""
+    return f"in {step.state}, leg {step.leg_index + 1} of {step.leg_count}{tag}"

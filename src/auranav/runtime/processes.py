@@ -378,6 +378,25 @@ class ManagedProcess:
         with self._condition:
             return list(self._lines)
 
+    def find_line(self, pattern: str, *, start: int = 0) -> str | None:
+        """Return the first output line so far (from index ``start``) matching ``pattern``.
+
+        Parameters
+        ----------
+        pattern : str
+            A regular expression searched in each line.
+        start : int
+            Index of the first line to consider.
+
+        Returns
+        -------
+        str or None
+            The line, or None if none matches yet (never waits).
+        """
+        regex = re.compile(pattern)
+        with self._condition:
+            return next((line for line in self._lines[start:] if regex.search(line)), None)
+
     def wait_for_line(self, pattern: str, timeout_s: float, *, start: int = 0) -> str:
         """Return the first output line (from index ``start``) matching the regex ``pattern``.
 
