@@ -5,8 +5,12 @@ Robust on a loaded 2-core machine (CI runs the whole suite beside other work):
 - the launch file gives the hub (the launcher) and the nodes a niceness of -5 and the
   simulator -10 (the tests run as root; without the right the nodes run at the inherited
   niceness): a starved simulator or hub makes every sensor topic go stale;
-- the scenario (``loaded_machine.yaml``) allows 3 s of bus time for a sensor message: a stale
+- the scenario (``loaded_machine.yaml``) allows 6 s of bus time for a sensor message: a stale
   input is still a fault, the limit only allows for scheduling jitter across processes;
+- every wait is long (:data:`STARTUP_S`, :data:`MOVING_WITHIN_S`, ...: minutes) and ends as
+  soon as its event comes: only a hang reaches it, never a slow machine. What the issue bounds
+  (a stop within 0.5 s) is measured on the simulator's stamps, never on this process's wall
+  clock;
 - a node the test starts again starts at niceness 10 (its start-up burst, imports and the route
   graph, must not starve the running fleet) and gets its launch niceness once it is READY;
 - times are measured on one clock: the odometry *stamps* (the simulator's bus clock is the

@@ -190,9 +190,13 @@ def test_order_cancel_stops_the_robot_and_a_new_order_starts_from_there(
     stop_s = watch.stopped_after(time.monotonic() - 1.0, settle_s=2.0)  # stands and stays
     assert stop_s < 3.0, stop_s
     again = fleet.client_process("again", "order", "--cancel", str(fresh.order_id))
-    assert again.wait(timeout_s=120) == 1  # already ended: said so, nothing changed
-    assert any("had already ended" in line for line in again.output), again.output
+    assert again.wait(timeout_s=120) == 0  # cancelled twice: the same report, nothing changed
     assert client.status(fresh.order_id) == report
+    assert client.status(1).status is OrderStatus.SUCCEEDED
+    late = fleet.client_process("late", "order", "--cancel", "1")
+    assert late.wait(timeout_s=120) == 1  # it had succeeded: said so, nothing changed
+    assert any("had already ended" in line for line in late.output), late.output
+    assert client.status(1).status is OrderStatus.SUCCEEDED
     follow_up = client.submit(ROBOT, "Testing")  # planned from where the robot stopped
     assert _wait_for_status(client, follow_up.order_id, OrderStatus.RUNNING)
     assert watch.moving(timeout_s=MOVING_WITHIN_S), "the robot did not drive again"

@@ -37,6 +37,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     p.add_argument("--data-dir", default="data", help="the planner's order store directory")
     p.add_argument("--name", help="node name (default from kind, robot and schemas)")
     p.add_argument(
+        "--outage-limit",
+        type=float,
+        default=0.0,
+        metavar="S",
+        help="planner only: fail a robot's running order once its motor schemas are "
+        "unreachable (process or link down) for S seconds (default 0: no limit)",
+    )
+    p.add_argument(
         "--connect",
         action="append",
         metavar="ENDPOINT",
@@ -81,6 +89,7 @@ def run(args: argparse.Namespace) -> int:
         speed=args.speed,
         data_dir=Path(args.data_dir),
         name=args.name,
+        outage_limit_s=args.outage_limit,
     )
     host = build_node(spec, zenoh_settings(args))
     return host.run()

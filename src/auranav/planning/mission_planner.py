@@ -289,15 +289,38 @@ class MissionPlanner:
         InputError
             Unknown order id.
         """
+        return self._end_from_outside(order_id, OrderStatus.CANCELLED, reason)
+
+    def fail(self, order_id: int, reason: str) -> OrderReport:
+        """Fail order ``order_id`` with ``reason`` (e.g. its robot's link is lost for too long).
+
+        As :meth:`cancel`, but the order ends FAILED: a queued order leaves the queue, a running
+        one's plan is aborted.
+
+        Parameters
+        ----------
+        order_id : int
+            From :meth:`submit`.
+        reason : str
+            Why.
+
+        Returns
+        -------
+        OrderReport
+            FAILED; an order that had already ended is returned unchanged.
+        """
+        return self._end_from_outside(order_id, OrderStatus.FAILED, reason)
+
+    def _end_from_outside(self, order_id: int, status: OrderStatus, reason: str) -> OrderReport:
         report = self.status(order_id)
         if report.status.terminal:
             return report
         entry = self._robots[report.robot]
         if entry.running == order_id:
-            self._stop(entry, order_id, OrderStatus.CANCELLED, reason)
+            self._stop(entry, order_id, status, reason)
         else:
             entry.queue.remove(order_id)
-            self._end(order_id, OrderStatus.CANCELLED, reason)
+            self._end(order_id, status, reason)
         return self._orders[order_id]
 
     @property

@@ -9,6 +9,8 @@
     data_dir: data             # the planner's order store
     grace_s: 3                 # SIGTERM -> SIGKILL grace period on shutdown
     nice: -5                   # optional: niceness of the launcher (the hub) and default of nodes
+    outage_limit_s: 10         # optional: a robot's order fails once its schemas are unreachable
+                               # (process or link down) this long; default: no limit
     machines:                  # machine profiles (default: one, 'local', loopback only)
       local: {hub: tcp/127.0.0.1:7477}
       # robotpc: {hub: tcp/0.0.0.0:7477, connect: [tcp/192.168.1.10:7477]}
@@ -52,6 +54,7 @@ _TOP_KEYS = {
     "data_dir",
     "grace_s",
     "nice",
+    "outage_limit_s",
     "machines",
     "nodes",
 }
@@ -193,6 +196,9 @@ def load_launch_file(path: Path) -> LaunchFile:
     if not 0 < grace_s <= 60:
         raise InputError(f"{path}: grace_s must be in (0, 60], got {grace_s!r}")
     nice = _niceness(data.get("nice"), f"{path}: nice")
+    outage = data.get("outage_limit_s", 0.0)
+    if isinstance(outage, bool) or not isinstance(outage, int | float) or not outage >= 0:
+        raise InputError(f"{path}: outage_limit_s must be a number of seconds >= 0, got {outage!r}")
     data_dir = Path(str(data.get("data_dir", "data")))
     if not data_dir.is_absolute():
         data_dir = base / data_dir
@@ -257,6 +263,7 @@ def load_launch_file(path: Path) -> LaunchFile:
                     data_dir=data_dir,
                     name=item.get("name") if len(targets) == 1 else None,
                     nice=_niceness(item.get("nice", nice), f"{where}: nice"),
+                    outage_limit_s=float(outage),
                 )
             except InputError as exc:
                 raise InputError(f"{where}: {exc}") from None

@@ -77,6 +77,8 @@ def node_command(spec: NodeSpec, hub: str) -> list[str]:
         args += ["--schemas", ",".join(spec.schemas)]
     if spec.kind == "planner":
         args += ["--data-dir", str(spec.data_dir)]
+        if spec.outage_limit_s:
+            args += ["--outage-limit", repr(spec.outage_limit_s)]
     return auranav_command(*args)
 
 

@@ -25,6 +25,7 @@ import logging
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -32,6 +33,7 @@ import numpy as np
 from auranav.bus import topics
 from auranav.bus.bus import Latest
 from auranav.bus.messages import (
+    Feedback,
     FloorValues,
     Message,
     Odometry,
@@ -44,7 +46,7 @@ from auranav.bus.zenoh_config import ZenohSettings
 from auranav.bus.zenoh_liveliness import FLEET, AliveEvent, ComponentId
 from auranav.errors import InputError
 from auranav.planning.config import PlanningConfig, TrafficConfig
-from auranav.planning.messages import PlanState, plan_state_topic
+from auranav.planning.messages import TRAFFIC_SENDER, PlanState, plan_state_topic
 from auranav.planning.mission_planner import MissionPlanner
 from auranav.planning.path_sequencer import PathSequencer
 from auranav.planning.plan_sequencer import PlanSequencer
@@ -120,6 +122,10 @@ class NodeSpec:
         Node name (default from kind, robot and schemas).
     nice : int or None
         Niceness a launcher starts the process at (None: inherited). Not used by the node.
+    outage_limit_s : float
+        ``planner``: bus seconds a robot's motor schemas may be unreachable (a dead process,
+        a lost link between machines) before its running order fails; 0: no limit (the
+        order's time limit ends it).
     """
 
     kind: str
@@ -132,6 +138,7 @@ class NodeSpec:
     data_dir: Path = Path("data")
     name: str | None = None
     nice: int | None = None
+    outage_limit_s: float = 0.0
 
     def __post_init__(self) -> None:
         if self.kind not in NODE_KINDS:
@@ -146,6 +153,8 @@ class NodeSpec:
             raise InputError(f"speed must be in (0, 100], got {self.speed!r}")
         if self.nice is not None:
             check_niceness(self.nice)
+        if not (math.isfinite(self.outage_limit_s) and self.outage_limit_s >= 0):
+            raise InputError(f"outage_limit_s must be >= 0 s, got {self.outage_limit_s!r}")
 
     @property
     def node_name(self) -> str:
@@ -198,7 +207,7 @@ def build_node(spec: NodeSpec, settings: ZenohSettings) -> NodeHost:
         assert spec.robot is not None
         _controller(host, scenario, spec.robot, spec.schemas)
     else:
-        _planner(host, scenario, spec.data_dir)
+        _planner(host, scenario, spec.data_dir, spec.outage_limit_s or None)
     return host
 
 
@@ -393,7 +402,9 @@ class PlannerParts:
     guards: dict[str, SchemaGuard]
 
 
-def _planner(host: NodeHost, scenario: Scenario, data_dir: Path) -> PlannerParts:
+def _planner(
+    host: NodeHost, scenario: Scenario, data_dir: Path, outage_limit_s: float | None = None
+) -> PlannerParts:
     bus, executor = host.bus, host.executor
     world = scenario.world
     graph = build_route_graph(world)
@@ -422,12 +433,15 @@ def _planner(host: NodeHost, scenario: Scenario, data_dir: Path) -> PlannerParts
         sequencer.attach(bus)
         sequencer.add_to(executor)
         sequencers[robot.name] = sequencer
-        guard = SchemaGuard(bus, host.transport, robot.name)
+        guard = SchemaGuard(bus, host.transport, robot.name, outage_limit_s=outage_limit_s)
+        guard.on_outage.append(partial(_fail_running, planner, robot.name))
         executor.add(guard.tick, rate_hz=GUARD_RATE_HZ, name=f"{robot.name}/guard")
         _wait_while_down(sequencer, guard)
+        guard.on_back.append(partial(_hold_again, sequencer))
         guards[robot.name] = guard
         host.declare_alive(ComponentId(robot.name, "plan_sequencer"))
     poses = {name: bus.latest(topics.pose(name), PoseFix) for name in robots}
+    releases = {name: bus.publisher(topics.feedback(name), Feedback) for name in robots}
 
     def relocalise() -> bool:
         fixes = {name: latest.fresh(config.pose_max_age_s) for name, latest in poses.items()}
@@ -444,6 +458,8 @@ def _planner(host: NodeHost, scenario: Scenario, data_dir: Path) -> PlannerParts
                 path_sequencer.station_name(location) if location >= 0 else "on the line",
             )
             planner.add_robot(sequencers[name], location)
+        for name in robots:  # a hold of a planner that died ends; the new one holds anew
+            releases[name].publish(Feedback(TRAFFIC_SENDER, None, 1.0, bus.clock.now_s()))
         planner.add_to(executor)
         mission.serve(bus)
         mission.restore()
@@ -461,6 +477,22 @@ def _planner(host: NodeHost, scenario: Scenario, data_dir: Path) -> PlannerParts
     host.declare_alive(ComponentId(FLEET, "mission_planner"))
     _log.info("mission planner: robots %s, orders in %s", ", ".join(robots), store.path)
     return PlannerParts(mission, sequencers, guards)
+
+
+def _fail_running(planner: MissionPlanner, robot: str, reason: str) -> None:
+    """Fail ``robot``'s running order (its schemas stayed unreachable too long)."""
+    order_id = planner.running(robot) if robot in planner.robots else None
+    if order_id is not None:
+        planner.fail(order_id, reason)
+
+
+def _hold_again(sequencer: PlanSequencer, schema: str) -> None:
+    """Send a returning schema process the traffic hold its robot is under (if it is)."""
+    if sequencer.hold:
+        bus = sequencer.bus
+        bus.publisher(topics.feedback(sequencer.robot), Feedback).publish(
+            Feedback(TRAFFIC_SENDER, None, 0.0, bus.clock.now_s())
+        )
 
 
 def relocalised_tag(world: World, topology: WorldTopology, pose: Pose2D) -> int:

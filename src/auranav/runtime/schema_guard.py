@@ -15,14 +15,19 @@ vanishes:
 When the schema's token returns, the guard sends the goals the dead server held again, with
 their ids, to the new process (its action server accepts them as new; the plan sequencer's
 handles, still ACTIVE, get their feedback and results as before), then releases the interrupt
-(a zero COMMON action, as move-robot's latch expects): the robot resumes where it stood. The
+(a zero COMMON action, as move-robot's latch expects): the robot resumes where it stood
+(:attr:`SchemaGuard.on_back` lets the planner send a traffic hold again first). The
 plan sequencer never sees the outage; if the process does not come back, the mission planner's
-order time limit ends the order with the reason (the plan stands in its state, robot stopped).
+order time limit ends the order with the reason (the plan stands in its state, robot stopped),
+or, with an ``outage_limit_s``, the guard's :attr:`SchemaGuard.on_outage` callbacks once a
+schema has been gone that long (a lost link between machines looks the same as a dead process:
+its tokens vanish; the planner then fails the robot's order with the reason).
 """
 
 from __future__ import annotations
 
 import logging
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import partial
 
@@ -74,10 +79,27 @@ class SchemaGuard:
         Its transport (for the liveliness watch).
     robot : str
         Robot name.
+    outage_limit_s : float or None
+        Bus seconds a schema may be gone before :attr:`on_outage` is called (None: never).
     """
 
-    def __init__(self, bus: Bus, transport: ZenohTransport, robot: str) -> None:
+    def __init__(
+        self,
+        bus: Bus,
+        transport: ZenohTransport,
+        robot: str,
+        *,
+        outage_limit_s: float | None = None,
+    ) -> None:
         self.robot = robot
+        self.outage_limit_s = outage_limit_s
+        self.on_outage: list[Callable[[str], None]] = []
+        """Called once per outage with a reason, when a schema stays gone past the limit."""
+        self._down_since: dict[str, float] = {}
+        self._reported: set[str] = set()
+        self.on_back: list[Callable[[str], None]] = []
+        """Called with the schema's name when a schema returns, before its goals are sent again
+        (e.g. to send it a traffic hold again: a new process starts with no feedback factors)."""
         self._bus = bus
         self._names = {schema.value for schema in SchemaId}
         self._goals: dict[str, dict[str, ActionGoal]] = {name: {} for name in self._names}
@@ -106,6 +128,10 @@ class SchemaGuard:
             self._seen.add(name)
             if name in self.down:
                 self.down.discard(name)
+                self._down_since.pop(name, None)
+                self._reported.discard(name)
+                for callback in self.on_back:
+                    callback(name)
                 held = list(self._goals[name].values())
                 for goal in held:
                     self._resend[name].publish(ActionGoal(goal.goal_id, goal.goal, now))
@@ -123,6 +149,7 @@ class SchemaGuard:
         if name not in self._seen or name in self.down:
             return
         self.down.add(name)
+        self._down_since[name] = now
         self.tick()
         goals = tuple(sorted(self._goals[name]))
         self.failures.append(SchemaFailure(self.robot, name, now, goals))
@@ -138,6 +165,25 @@ class SchemaGuard:
         if self.down:
             now = self._bus.clock.now_s()
             self._actions.publish(MotorAction(GUARD_SENDER, 0.0, 0.0, ActionKind.INTERRUPT, now))
+            if self.outage_limit_s is not None:
+                self._check_outage(now, self.outage_limit_s)
+
+    def _check_outage(self, now_s: float, limit_s: float) -> None:
+        late = sorted(
+            name
+            for name, since in self._down_since.items()
+            if now_s - since > limit_s and name not in self._reported
+        )
+        if not late:
+            return
+        self._reported.update(late)
+        reason = (
+            f"motor schema{'s' * (len(late) > 1)} {', '.join(late)} of {self.robot} "
+            f"unreachable for more than {limit_s:g} s (process or link down)"
+        )
+        _log.warning("%s", reason)
+        for callback in self.on_outage:
+            callback(reason)
 
 
 def _keep(goals: dict[str, ActionGoal], message: ActionGoal) -> None:
