@@ -184,3 +184,21 @@ def test_type_checks(nodes: TwoNodes) -> None:
     assert good.status is GoalStatus.ACTIVE
     with pytest.raises(TopicTypeError, match="carries DriveProgress, got Empty"):
         server.publish_feedback(Empty())  # type: ignore[arg-type]
+
+
+def test_the_active_goal_sent_again_changes_nothing(nodes: TwoNodes) -> None:
+    # a schema guard sends the held goals again when a link between machines returns: the
+    # server may still pursue them (it never lost them), which must not preempt them
+    from auranav.bus.messages import ActionGoal
+
+    schema, server, client = _setup(nodes)
+    handle = client.send_goal(DriveGoal("leg_a"))
+    nodes.executor.run_until(0.01)
+    resend = nodes.server.publisher(topics.action_goal(ACTION), ActionGoal)
+    resend.publish(ActionGoal(handle.goal_id, DriveGoal("leg_a"), 0.01))
+    nodes.executor.run_until(0.02)
+    assert handle.status is GoalStatus.ACTIVE and server.goal_id == handle.goal_id
+    assert schema.events == ["goal leg_a"]  # neither preempted nor started again
+    server.succeed(DriveResult(2000))
+    nodes.executor.run_until(0.03)
+    assert handle.status is GoalStatus.SUCCEEDED

@@ -114,3 +114,52 @@ def test_planner_kill_9_and_restart_no_order_lost_or_run_twice(
     final = client.orders()
     assert final[:3] == before and len(final) == 4
     assert final[3].status is OrderStatus.SUCCEEDED
+
+
+def _plan_hold(client: FleetClient, robot: str) -> str:
+    states = client.plan_states([robot], wait_s=2.0)
+    return states[robot].hold if robot in states else ""
+
+
+def _wait_for(client: FleetClient, check, timeout_s: float) -> bool:  # type: ignore[no-untyped-def]
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if check():
+            return True
+        client.executor.run_for(0.5)
+    return False
+
+
+def test_planner_restart_while_one_robot_holds_a_spur_and_another_waits_for_it(
+    fleet: Fleet, client: FleetClient
+) -> None:
+    # amiro3 (on Assembly 2) drives into the two-way spur of Stock 2 and stays there (it holds
+    # the spur); amiro2 (on Assembly 1) follows it and waits at the spur's descent fork
+    first = client.submit("amiro3", "Stock 2")
+    assert _wait_for(client, lambda: client.status(first.order_id).status.terminal, ROUND_WALL_S), (
+        client.status(first.order_id)
+    )
+    assert client.status(first.order_id).status is OrderStatus.SUCCEEDED
+    waiting = client.submit("amiro2", "Stock 2")
+    assert _wait_for(client, lambda: "amiro3" in _plan_hold(client, "amiro2"), ROUND_WALL_S), (
+        client.status(waiting.order_id),
+        _plan_hold(client, "amiro2"),
+    )
+    restart_planner(fleet, client)
+    log = fleet.log("planner")
+    assert "amiro3 stands in the spur of Stock 2: reservation held again" in log, log[-3000:]
+    assert f"order {waiting.order_id} amiro2 -> Stock 2: resumed" in log
+    # the resumed amiro2 asks for the spur again and is held: amiro3 is still in it
+    assert _wait_for(client, lambda: "amiro3" in _plan_hold(client, "amiro2"), 120), (
+        client.status(waiting.order_id),
+        _plan_hold(client, "amiro2"),
+    )
+    assert client.status(waiting.order_id).status is OrderStatus.RUNNING
+    leaving = client.submit("amiro3", "Stock 1")  # amiro3 leaves: the spur is free again
+    ids = [waiting.order_id, leaving.order_id]
+    assert _wait_for(
+        client, lambda: all(client.status(i).status.terminal for i in ids), ROUND_WALL_S
+    )
+    for order_id in ids:
+        report = client.status(order_id)
+        assert report.status is OrderStatus.SUCCEEDED, report

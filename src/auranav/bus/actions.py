@@ -17,7 +17,8 @@ Lifecycle of a goal (:class:`~auranav.bus.messages.GoalStatus`)::
     PENDING --no server within accept_timeout_s--> LOST
 
 A server pursues one goal at a time (like the thesis's simple action servers): a new goal, from
-any client, preempts the active one, whose client sees PREEMPTED. Server sketch::
+any client, preempts the active one, whose client sees PREEMPTED; the active goal sent again
+(same id) changes nothing (its ACTIVE status is sent again). Server sketch::
 
     server = bus.action_server(topics.call("amiro1", "stay_on_path"),
                                StayOnPathGoal, StayOnPathFeedback, StayOnPathResult,
@@ -220,6 +221,10 @@ class ActionServer(Generic[G, F, R]):
             self._result.publish(
                 ActionResult(envelope.goal_id, GoalStatus.ABORTED, None, text, now_s)
             )
+            return
+        if self._goal_id == envelope.goal_id:
+            # the goal it pursues, sent again (a schema guard after a lost link): still ACTIVE
+            self._status.publish(ActionStatus(envelope.goal_id, GoalStatus.ACTIVE, "", now_s))
             return
         if self._goal_id is not None:
             self._end_by_client(GoalStatus.PREEMPTED, f"preempted by goal {envelope.goal_id}")

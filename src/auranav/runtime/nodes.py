@@ -46,7 +46,13 @@ from auranav.bus.zenoh_config import ZenohSettings
 from auranav.bus.zenoh_liveliness import FLEET, AliveEvent, ComponentId
 from auranav.errors import InputError
 from auranav.planning.config import PlanningConfig, TrafficConfig
-from auranav.planning.messages import TRAFFIC_SENDER, PlanState, plan_state_topic
+from auranav.planning.messages import (
+    TRAFFIC_SENDER,
+    PermitKind,
+    PermitRequest,
+    PlanState,
+    plan_state_topic,
+)
 from auranav.planning.mission_planner import MissionPlanner
 from auranav.planning.path_sequencer import PathSequencer
 from auranav.planning.plan_sequencer import PlanSequencer
@@ -458,6 +464,9 @@ def _planner(
                 path_sequencer.station_name(location) if location >= 0 else "on the line",
             )
             planner.add_robot(sequencers[name], location)
+        for name, fix in fixes.items():  # spurs held before the restart are held again
+            assert fix is not None
+            _hold_spur_again(traffic, name, (fix.pose.x_m, fix.pose.y_m))
         for name in robots:  # a hold of a planner that died ends; the new one holds anew
             releases[name].publish(Feedback(TRAFFIC_SENDER, None, 1.0, bus.clock.now_s()))
         planner.add_to(executor)
@@ -477,6 +486,26 @@ def _planner(
     host.declare_alive(ComponentId(FLEET, "mission_planner"))
     _log.info("mission planner: robots %s, orders in %s", ", ".join(robots), store.path)
     return PlannerParts(mission, sequencers, guards)
+
+
+def _hold_spur_again(traffic: TrafficManager, robot: str, position_m: tuple[float, float]) -> None:
+    """Give a robot standing in a two-way spur that spur's reservation (a planner restart).
+
+    The reservation is asked for as the robot's plan sequencer would have at the descent fork
+    (``ENTER_SPUR``): nobody holds it after a restart, so the robot inside gets it, and a robot
+    that waited for the spur before the restart is held again when its resumed plan asks.
+    """
+    traffic.update_pose(robot, position_m)
+    margin = traffic.config.spur_region_margin_m
+    for track in traffic.map.side_tracks:
+        if track.two_way and traffic.map.inside(track, position_m, margin):
+            answer = traffic.permit(PermitRequest(robot, PermitKind.ENTER_SPUR, track.descent_tag))
+            _log.info(
+                "%s stands in the spur of %s: reservation %s",
+                robot,
+                track.station,
+                "held again" if answer.granted else f"not granted ({answer.reason})",
+            )
 
 
 def _fail_running(planner: MissionPlanner, robot: str, reason: str) -> None:
