@@ -2,8 +2,9 @@
 # sensor-age limits for a loaded 2-core machine. Every component runs in its own process and CI
 # runs the whole suite beside other work (other developers' fleets at the same high priority):
 # a process can wait seconds for a core. A stale input is still a fault (the schemas fail the
-# order), only the limit allows for that jitter: 6 s of bus time, i.e. 3 s of wall time at the
-# 2x speed of the fleet-round test (3 s of bus time was seen exceeded with load 16 on 2 cores).
+# order), only the limit allows for that jitter: 6 s of bus time (the fleets of the tests run at
+# real time; 3 s was seen exceeded with load 16 on 2 cores, 6 s of bus time at 2x, i.e. 3 s of
+# wall time, with load 30).
 name: loaded_machine
 description: the realtime demo with sensor-age limits for a loaded machine
 world: aal

@@ -1,8 +1,10 @@
 """The runtime across processes: launch, order, kill -9 of motor-schema processes, recovery.
 
-One fleet (simulator, planner, amiro1's move-robot alone in one process and its other four
-schemas in another) is launched once for the module with ``auranav launch`` on a random
-loopback port, and stopped (SIGTERM, then SIGKILL) by the fixture whatever happens. See
+One fleet (simulator, planner, amiro1's plan sequencer in a process of its own, amiro1's
+move-robot alone in one process and its other four schemas in another) is launched once for
+the module with ``auranav launch`` on a random loopback port, and stopped (SIGTERM, then
+SIGKILL) by the fixture whatever happens. The schema guard lives beside the plan sequencer
+(its log is ``amiro1_sequencer``); a planner killed mid-order leaves the robot driving. See
 ``fleet_harness`` for what keeps it reliable on a loaded machine (priorities, sensor-age
 limits, stop times measured on the simulator's stamps).
 """
@@ -20,16 +22,17 @@ from fleet_harness import (
     Fleet,
     SpeedWatch,
     fleet_client,
-    restart_planner,
     running_fleet,
+    wait_until_alive,
 )
 
 from auranav.bus.zenoh_liveliness import ComponentId
 from auranav.planning.messages import OrderStatus
-from auranav.runtime.client import FleetClient
+from auranav.runtime.client import PLANNER, FleetClient
 
 ROBOT = "amiro1"
 OTHERS = "amiro1_schemas"
+SEQUENCER = "amiro1_sequencer"
 pytestmark = [pytest.mark.slow, pytest.mark.timeout(FLEET_TEST_TIMEOUT_S)]
 
 LAUNCH = """
@@ -43,6 +46,7 @@ machines:
 nodes:
   - {{kind: sim, nice: -10}}
   - {{kind: planner}}
+  - {{kind: sequencer, robot: amiro1}}
   - {{kind: controller, robot: amiro1, schemas: [move_robot]}}
   - {{kind: controller, robot: amiro1, name: amiro1_schemas,
       schemas: [wait_for_obstacle, avoid_obstacle, move_to_target, stay_on_path]}}
@@ -89,13 +93,13 @@ def test_kill_9_of_a_motor_schema_process_stops_the_robot_and_it_resumes(
     stop_s = watch.stopped_after(killed_at)
     print(f"motor schemas killed: robot below 1 cm/s after {stop_s:.3f} s")
     assert stop_s < STOP_WITHIN_S
-    planner_log = fleet.log("planner")
-    assert "motor schema stay_on_path died" in planner_log
-    assert "robot interrupted until it returns" in planner_log
+    guard_log = fleet.log(SEQUENCER)
+    assert "motor schema stay_on_path died" in guard_log
+    assert "robot interrupted until it returns" in guard_log
     # the process comes back: the robot drives again
     fleet.restart(OTHERS)
     assert watch.moving(timeout_s=MOVING_WITHIN_S), "the robot did not resume"
-    assert "motor schema stay_on_path is back: 1 goal(s) sent again" in fleet.log("planner")
+    assert "motor schema stay_on_path is back: 1 goal(s) sent again" in fleet.log(SEQUENCER)
     assert client.status(1).status is OrderStatus.RUNNING  # the same order goes on
 
 
@@ -108,7 +112,7 @@ def test_kill_9_of_move_robot_the_watchdog_stops_the_robot(fleet: Fleet, client)
     stop_s = watch.stopped_after(killed_at)
     print(f"move-robot killed: robot below 1 cm/s after {stop_s:.3f} s")
     assert stop_s < STOP_WITHIN_S  # drive-command watchdog (0.3 s) plus the motors' lag
-    assert "motor schema move_robot died" in fleet.log("planner")
+    assert "motor schema move_robot died" in fleet.log(SEQUENCER)
     fleet.restart("amiro1_move_robot")
     assert watch.moving(timeout_s=MOVING_WITHIN_S), "the robot did not resume"
     assert client.status(1).status is OrderStatus.RUNNING
@@ -136,7 +140,20 @@ def test_planner_kill_9_mid_order_resumes_the_order_from_the_live_pose(
     assert before[0].status is OrderStatus.RUNNING and len(before) >= 2
     watch = SpeedWatch(client, ROBOT, fleet.speed)
     assert watch.moving(timeout_s=MOVING_WITHIN_S, faster_than_mps=CRUISING_MPS)  # mid-order
-    restart_planner(fleet, client)
+    fleet.kill("planner")
+    down_at = time.monotonic()
+    assert client.executor.run_until_done(
+        lambda: PLANNER not in client.components(), timeout_s=30
+    ), "the killed planner still looks alive"
+    # the robot drives on without its planner (its plan sequencer lives in its own process),
+    # unless its plan needs a permit just then: an unanswered permit request means "hold"
+    drives = watch.moving(timeout_s=10.0, faster_than_mps=CRUISING_MPS)
+    state = client.plan_states([ROBOT], wait_s=2.0).get(ROBOT)
+    assert state is not None and state.state.startswith("navigate"), state
+    assert drives or "no answer from the traffic manager" in state.hold, state
+    assert watch.samples[-1][0] > down_at
+    fleet.restart("planner")
+    wait_until_alive(client, PLANNER)
     after = client.orders()
     assert [o.order_id for o in after] == [o.order_id for o in before]  # none lost, none new
     assert [(o.robot, o.station) for o in after] == [(o.robot, o.station) for o in before]

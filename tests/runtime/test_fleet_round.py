@@ -1,6 +1,6 @@
 """A fleet of 3 robots completes a round of orders across processes; planner kill -9 and restart.
 
-``auranav launch`` starts the simulator (at 2x real time on the wall clock), the planner and
+``auranav launch`` starts the simulator (at real time on the wall clock), the planner and
 one schema controller per robot, each its own process, on a random loopback port. The three
 robots start on Stock 1, Testing and Assembly 1 and each drives to the next station
 counter-clockwise (Stock 2, Assembly 1 once amiro3 has left it, Assembly 2): about 40 s of
@@ -33,7 +33,7 @@ pytestmark = [pytest.mark.slow, pytest.mark.timeout(FLEET_TEST_TIMEOUT_S)]
 
 LAUNCH = """
 scenario: {scenario}
-speed: 2.0
+speed: 1.0
 data_dir: data
 grace_s: 10
 nice: -5
@@ -46,8 +46,10 @@ nodes:
 """
 ROUND = {"amiro2": "Assembly 1", "amiro3": "Assembly 2", "amiro1": "Stock 2"}
 """Each robot's order, in the order they are submitted (amiro1's by ``auranav order``)."""
-ROUND_WALL_S = 240.0
-"""Longest wall time for the round (about 40 simulated seconds at 2x: 20 s on an idle machine)."""
+ROUND_WALL_S = 300.0
+"""Longest wall time for the round (about 40 s on an idle machine). Real time, not faster: at 2x
+the round's processes need twice the CPU, and with every process of several such fleets at the
+same high priority on 2 cores a sensor topic once went 3 s (6 s of bus time) without a message."""
 
 
 @pytest.fixture(scope="module")
@@ -105,7 +107,7 @@ def test_planner_kill_9_and_restart_no_order_lost_or_run_twice(
     restart_planner(fleet, client)
     after = client.orders()
     assert after == before  # every field: none lost, none new, none started again
-    follower = fleet.client_process("order", "order", "amiro1", "Testing", "--timeout", "240")
+    follower = fleet.client_process("order", "order", "amiro1", "Testing", "--timeout", "300")
     follower.wait_for_line(r"^order 4 amiro1 -> Testing: (succeeded|failed)", 300)
     assert follower.wait(timeout_s=60) == 0, follower.output
     seen = [line.split(": ")[1] for line in follower.output if line.startswith("order 4 ")]

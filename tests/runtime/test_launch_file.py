@@ -29,11 +29,36 @@ def test_the_shipped_launch_file_expands_one_controller_per_robot() -> None:
         "amiro1_controller",
         "amiro2_controller",
         "amiro3_controller",
+        "amiro1_sequencer",
+        "amiro2_sequencer",
+        "amiro3_sequencer",
     ]
     planner = launch.nodes_of("local")[1]
     command = node_command(planner, "tcp/127.0.0.1:7477")
     assert command[1:4] == ["-m", "auranav.cli", "node"]
     assert "--data-dir" in command and command[command.index("--hub") + 1].endswith(":7477")
+    assert "--remote-sequencers" in command  # the file has sequencer nodes
+    sequencer = launch.nodes_of("local")[-1]
+    assert node_command(sequencer, "tcp/127.0.0.1:7477")[4:6] == ["sequencer", "--scenario"]
+
+
+def test_outage_limit_and_planner_with_its_own_sequencers(tmp_path: Path) -> None:
+    path = _write(
+        tmp_path,
+        "scenario: default\nrobots: 1\noutage_limit_s: 10\n"
+        "nodes:\n  - {kind: planner}\n  - {kind: controller, robot: all}\n",
+    )
+    launch = load_launch_file(path)
+    planner = launch.nodes_of("local")[0]
+    assert planner.outage_limit_s == 10.0 and not planner.remote_sequencers
+    command = node_command(planner, "tcp/127.0.0.1:7477")
+    assert command[command.index("--outage-limit") + 1] == "10.0"
+    assert "--remote-sequencers" not in command
+    bad = _write(tmp_path, "scenario: default\noutage_limit_s: true\nnodes: [{kind: sim}]\n")
+    with pytest.raises(
+        InputError, match="outage_limit_s must be a number of seconds >= 0, got True"
+    ):
+        load_launch_file(bad)
 
 
 def test_machines_and_subsets(tmp_path: Path) -> None:

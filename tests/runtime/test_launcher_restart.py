@@ -3,8 +3,9 @@
 A small fleet (the simulator and amiro1's move-robot, one robot) runs under ``auranav launch
 --restart``. The simulator is killed with SIGKILL: the launcher reports it, starts it again
 after the first backoff (1 s) and reports it ready once it prints ``READY``; its liveliness token
-returns. Killed again at once, it comes back after twice the backoff (2 s): a node that keeps
-dying does not spin. The launcher's SIGTERM still stops every node, restarted ones included.
+and its odometry return. The launcher's SIGTERM still stops every node, the restarted one
+included. (The backoff doubling while a node keeps dying is tested on scripted processes in
+``test_launcher_backoff``.)
 """
 
 from __future__ import annotations
@@ -64,7 +65,7 @@ def test_a_killed_node_is_restarted_with_backoff_and_counts_once_ready(
     wait_until_alive(client, SIMULATOR)
     stamps: list[float] = []
     client.bus.subscribe("/amiro1/odom", Odometry, lambda m: stamps.append(m.stamp_s))
-    for restart, backoff_s in ((1, 1.0), (2, 2.0)):
+    for restart, backoff_s in ((1, 1.0),):
         mark = len(fleet.launcher.output)
         old_pid = fleet.launched_pid("sim")
         back_after = (fleet.kill("sim") + backoff_s) * fleet.speed  # bus time, restarted

@@ -42,6 +42,8 @@ def assert_all_succeeded(summary: RunSummary) -> None:
     assert summary.collisions == 0, summary.events
 
 
+@pytest.mark.slow
+@pytest.mark.timeout(1800)  # a simulated clock, but 20 orders of CPU: 300 s ran out with load 30
 def test_issue_6_one_robot_drives_all_20_ordered_pairs() -> None:
     chain = euler_chain("Stock 1")
     assert len(set(zip(chain[:-1], chain[1:], strict=True))) == 20

@@ -19,17 +19,18 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     """
     p = subparsers.add_parser(
         "node",
-        help="run one component (hub, sim, controller, planner) as a process over zenoh",
+        help="run one component (hub, sim, controller, planner, sequencer) as a process over zenoh",
         description="Run one component of the fleet as a process on the zenoh bus: the hub "
         "(zenoh router), the simulator on the wall clock, a robot's schema controller (all "
-        "motor schemas or --schemas a subset, e.g. one), or the mission planner with the plan "
-        "sequencers. Stops cleanly on SIGTERM or Ctrl-C.",
+        "motor schemas or --schemas a subset, e.g. one), the mission planner (with the plan "
+        "sequencers, or --remote-sequencers), or one robot's plan sequencer (--robot R). "
+        "Stops cleanly on SIGTERM or Ctrl-C.",
     )
-    p.add_argument("kind", help="hub, sim, controller or planner")
+    p.add_argument("kind", help="hub, sim, controller, planner or sequencer")
     p.add_argument("--scenario", default="default", help="built-in scenario or YAML file")
     p.add_argument("--robots", type=int, metavar="N", help="robots amiro1..N")
     p.add_argument("--seed", type=int, metavar="S", help="override the scenario's seed")
-    p.add_argument("--robot", metavar="R", help="the robot of a controller")
+    p.add_argument("--robot", metavar="R", help="the robot of a controller or sequencer")
     p.add_argument(
         "--schemas", metavar="LIST", help="comma-separated schema ids a controller hosts"
     )
@@ -41,8 +42,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
         type=float,
         default=0.0,
         metavar="S",
-        help="planner only: fail a robot's running order once its motor schemas are "
+        help="planner or sequencer: fail a robot's running order once its motor schemas are "
         "unreachable (process or link down) for S seconds (default 0: no limit)",
+    )
+    p.add_argument(
+        "--remote-sequencers",
+        action="store_true",
+        help="planner only: the plan sequencers run as 'sequencer' nodes (driven over the bus)",
     )
     p.add_argument(
         "--connect",
@@ -90,6 +96,7 @@ def run(args: argparse.Namespace) -> int:
         data_dir=Path(args.data_dir),
         name=args.name,
         outage_limit_s=args.outage_limit,
+        remote_sequencers=args.remote_sequencers,
     )
     host = build_node(spec, zenoh_settings(args))
     return host.run()

@@ -19,9 +19,9 @@ from __future__ import annotations
 import logging
 import math
 from collections import deque
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 from auranav.bus.bus import Bus
 from auranav.bus.clock import Clock
@@ -36,10 +36,11 @@ from auranav.planning.messages import (
     OrderQuery,
     OrderReport,
     OrderStatus,
+    PlanState,
     SubmitOrder,
 )
-from auranav.planning.path_sequencer import PathSequencer, PlanningError
-from auranav.planning.plan_sequencer import PlanOutcome, PlanSequencer
+from auranav.planning.path_sequencer import PathSequencer, Plan, PlanningError
+from auranav.planning.plan_sequencer import FinishedCallback, PlanOutcome
 
 if TYPE_CHECKING:
     from auranav.bus.services import ServiceServer
@@ -83,9 +84,38 @@ def order_leg_keys(
     return keys
 
 
+class PlanDriver(Protocol):
+    """What the mission planner uses of a robot's plan sequencer.
+
+    A :class:`~auranav.planning.plan_sequencer.PlanSequencer` in the same process, or a handle
+    on one in another process (:class:`auranav.runtime.remote_sequencer.RemoteSequencer`).
+    """
+
+    @property
+    def robot(self) -> str:
+        """Robot name."""
+
+    @property
+    def state(self) -> str:
+        """Id of the current state of the plan machine."""
+
+    @property
+    def hold(self) -> str:
+        """Why the robot waits on purpose ("" while it may drive)."""
+
+    def plan_state(self) -> PlanState:
+        """Return the current plan state."""
+
+    def start(self, plan: Plan, on_finished: FinishedCallback | None = None) -> None:
+        """Drive ``plan``; call ``on_finished`` once with the outcome."""
+
+    def abort(self, reason: str) -> None:
+        """End the running plan (harmless when none runs)."""
+
+
 @dataclass
 class _Robot:
-    sequencer: PlanSequencer
+    sequencer: PlanDriver
     location_tag: int | None
     queue: deque[int]
     running: int | None = None
@@ -113,16 +143,21 @@ class MissionPlanner:
         self._limits_s: dict[int, float] = {}
         self.on_report: list[Any] = []
         """Callables ``f(report)`` called at every status change (e.g. a log or a metric)."""
+        self.locate: Callable[[str], int | None] | None = None
+        """``locate(robot)``: where the robot stands now (a station or start-mark tag; None if
+        not known), asked before each order starts; a distributed planner locates robots by
+        their live poses. None (default): each order starts where the last one left the robot
+        (the last waypoint it passed)."""
 
     # --- robots ---------------------------------------------------------------------------------
 
-    def add_robot(self, sequencer: PlanSequencer, location: str | int | None) -> None:
+    def add_robot(self, sequencer: PlanDriver, location: str | int | None) -> None:
         """Put a robot under the planner's command.
 
         Parameters
         ----------
-        sequencer : PlanSequencer
-            The robot's plan sequencer (attached to its bus).
+        sequencer : PlanDriver
+            The robot's plan sequencer (attached to its bus), or a handle on a remote one.
         location : str, int or None
             The station it stands on (name or tag), or the tag of the last waypoint it passed;
             None if unknown (its orders then fail with that reason).
@@ -172,7 +207,7 @@ class MissionPlanner:
         """
         return self._robots[robot].running
 
-    def sequencer(self, robot: str) -> PlanSequencer:
+    def sequencer(self, robot: str) -> PlanDriver:
         """Return ``robot``'s plan sequencer.
 
         Parameters
@@ -182,7 +217,7 @@ class MissionPlanner:
 
         Returns
         -------
-        PlanSequencer
+        PlanDriver
         """
         return self._robots[robot].sequencer
 
@@ -374,6 +409,10 @@ class MissionPlanner:
 
     def _start(self, entry: _Robot, order_id: int) -> None:
         report = self._orders[order_id]
+        if self.locate is not None:
+            found = self.locate(report.robot)
+            if found is not None:
+                entry.location_tag = found
         if entry.location_tag is None:
             self._end(order_id, OrderStatus.FAILED, f"position of {report.robot} is unknown")
             return

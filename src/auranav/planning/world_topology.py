@@ -79,6 +79,20 @@ class WorldTopology:
         self._tags[mark] = TagInfo(mark, TagRole.LINE, "")
         return mark
 
+    def start_pose(self, mark: int) -> tuple[float, float, float] | None:
+        """Return the pose ``(x_m, y_m, heading_rad)`` of start mark ``mark`` (None: no mark).
+
+        Parameters
+        ----------
+        mark : int
+            An id from :meth:`add_start_pose` (any other tag gives None).
+
+        Returns
+        -------
+        tuple of float or None
+        """
+        return self._poses.get(mark)
+
     def legs(self, start_tag: int, target_tag: int) -> Sequence[LegView]:
         """Return the legs from tag ``start_tag`` to station ``target_tag`` (() if none).
 

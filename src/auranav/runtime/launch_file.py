@@ -18,9 +18,12 @@
       - {kind: sim, nice: -10}                          # the simulator must never starve
       - {kind: planner}
       - {kind: controller, robot: all}                  # one controller per robot
+      - {kind: sequencer, robot: all}                   # optional: plan sequencers of their own
       - {kind: controller, robot: amiro1, schemas: [stay_on_path], machine: local}
 
-``robot: all`` expands to one node per robot of the scenario. ``auranav launch FILE --machine
+``robot: all`` expands to one node per robot of the scenario. With ``sequencer`` nodes (each
+robot's plan sequencer in a process of its own, so a planner crash leaves the robots driving
+their plans) the planner drives them over the bus. ``auranav launch FILE --machine
 NAME`` starts the nodes of one profile on this machine, with its hub (the launcher itself)
 listening on the profile's ``hub`` endpoint and linked to the ``connect`` endpoints (the hubs
 of the other machines).
@@ -234,7 +237,7 @@ def load_launch_file(path: Path) -> LaunchFile:
         kind = item.get("kind")
         if kind not in NODE_KINDS or kind == "hub":
             raise InputError(
-                f"{where}: kind must be one of sim, controller, planner, got {kind!r} "
+                f"{where}: kind must be one of sim, controller, planner, sequencer, got {kind!r} "
                 "(the launcher is the hub)"
             )
         machine = str(item.get("machine", first))
@@ -268,6 +271,11 @@ def load_launch_file(path: Path) -> LaunchFile:
             except InputError as exc:
                 raise InputError(f"{where}: {exc}") from None
             launch.nodes.append((machine, spec))
+    if any(spec.kind == "sequencer" for _, spec in launch.nodes):
+        launch.nodes[:] = [
+            (where, replace(spec, remote_sequencers=True) if spec.kind == "planner" else spec)
+            for where, spec in launch.nodes
+        ]
     names = [spec.node_name for _, spec in launch.nodes]
     duplicate = next((n for n in names if names.count(n) > 1), None)
     if duplicate is not None:

@@ -77,8 +77,10 @@ def node_command(spec: NodeSpec, hub: str) -> list[str]:
         args += ["--schemas", ",".join(spec.schemas)]
     if spec.kind == "planner":
         args += ["--data-dir", str(spec.data_dir)]
-        if spec.outage_limit_s:
-            args += ["--outage-limit", repr(spec.outage_limit_s)]
+        if spec.remote_sequencers:
+            args += ["--remote-sequencers"]
+    if spec.kind in ("planner", "sequencer") and spec.outage_limit_s:
+        args += ["--outage-limit", repr(spec.outage_limit_s)]
     return auranav_command(*args)
 
 

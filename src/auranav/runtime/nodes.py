@@ -7,16 +7,18 @@ kind           components (liveliness tokens)
 ``sim``        the simulator and its bus driver on the wall clock (``_fleet/simulator``)
 ``controller`` a robot's schema controller: all five motor schemas, or ``--schemas`` a
                subset, e.g. one schema per process as in the thesis (``R/<schema>`` each)
-``planner``    mission planner (orders in the store of ``--data-dir``), every robot's plan
-               sequencer and schema guard, beacon and traffic manager
-               (``_fleet/mission_planner``, ``R/plan_sequencer``)
+``planner``    mission planner (orders in the store of ``--data-dir``), beacon and traffic
+               manager; every robot's plan sequencer and schema guard too, unless
+               ``--remote-sequencers`` (``_fleet/mission_planner``, ``R/plan_sequencer``)
+``sequencer``  one robot's plan sequencer and schema guard and a beacon replica, driven by
+               the planner over ``/R/drive_plan`` (``R/plan_sequencer``): a planner that
+               dies leaves the robot driving its plan
 =============  =========================================================================
 
 Every process of a fleet loads the same scenario (``--scenario``, ``--robots``, ``--seed``), so
-all agree on the world, the robots and their start poses without any exchange. The plan
-sequencers run in the planner's process because the mission planner drives them by method
-calls (``start(plan, on_finished)``, ``abort``), not over the bus; splitting them off needs an
-action between the two (reported to the planning helper).
+all agree on the world, the robots and their start poses without any exchange. A launch file
+with ``sequencer`` nodes starts its planner with ``--remote-sequencers``
+(:mod:`auranav.runtime.remote_sequencer`).
 """
 
 from __future__ import annotations
@@ -53,7 +55,7 @@ from auranav.planning.messages import (
     PlanState,
     plan_state_topic,
 )
-from auranav.planning.mission_planner import MissionPlanner
+from auranav.planning.mission_planner import MissionPlanner, PlanDriver
 from auranav.planning.path_sequencer import PathSequencer
 from auranav.planning.plan_sequencer import PlanSequencer
 from auranav.planning.progress import Progress, ProgressMonitor
@@ -63,6 +65,7 @@ from auranav.runtime.node_host import NodeHost
 from auranav.runtime.order_store import OrderStore
 from auranav.runtime.persistent_planner import PersistentMissionPlanner
 from auranav.runtime.processes import check_niceness
+from auranav.runtime.remote_sequencer import PlanServer, RemoteSequencer, plan_action
 from auranav.runtime.schema_guard import GUARD_RATE_HZ, SchemaGuard
 from auranav.scenario.spec import Scenario, load_scenario, with_robot_count
 from auranav.schemas.config import PerceptionConfig
@@ -78,7 +81,7 @@ from auranav.world.world import World
 
 REALTIME_SCENARIO = Path(__file__).parent / "launch" / "realtime.yaml"
 """The default scenario with sensor-age limits for components in separate processes."""
-NODE_KINDS = ("hub", "sim", "controller", "planner")
+NODE_KINDS = ("hub", "sim", "controller", "planner", "sequencer")
 """The kinds ``auranav node`` accepts."""
 MAX_CATCH_UP_S = 0.5
 """Most simulated time the simulator node steps in one tick to catch up with the wall clock."""
@@ -131,7 +134,9 @@ class NodeSpec:
     outage_limit_s : float
         ``planner``: bus seconds a robot's motor schemas may be unreachable (a dead process,
         a lost link between machines) before its running order fails; 0: no limit (the
-        order's time limit ends it).
+        order's time limit ends it). ``sequencer``: the same, for its robot.
+    remote_sequencers : bool
+        ``planner``: the plan sequencers run as ``sequencer`` nodes (driven over the bus).
     """
 
     kind: str
@@ -145,12 +150,13 @@ class NodeSpec:
     name: str | None = None
     nice: int | None = None
     outage_limit_s: float = 0.0
+    remote_sequencers: bool = False
 
     def __post_init__(self) -> None:
         if self.kind not in NODE_KINDS:
             raise InputError(f"unknown node kind {self.kind!r}; kinds: {', '.join(NODE_KINDS)}")
-        if self.kind == "controller" and not self.robot:
-            raise InputError("a controller node needs --robot")
+        if self.kind in ("controller", "sequencer") and not self.robot:
+            raise InputError(f"a {self.kind} node needs --robot")
         known = {s.value for s in SchemaId}
         for schema in self.schemas:
             if schema not in known:
@@ -170,6 +176,8 @@ class NodeSpec:
         if self.kind == "controller":
             part = "_".join(self.schemas) if self.schemas else "controller"
             return f"{self.robot}_{part}"
+        if self.kind == "sequencer":
+            return f"{self.robot}_sequencer"
         return self.kind
 
     def load_scenario(self) -> Scenario:
@@ -212,8 +220,17 @@ def build_node(spec: NodeSpec, settings: ZenohSettings) -> NodeHost:
     elif spec.kind == "controller":
         assert spec.robot is not None
         _controller(host, scenario, spec.robot, spec.schemas)
+    elif spec.kind == "sequencer":
+        assert spec.robot is not None
+        _sequencer(host, scenario, spec.robot, spec.outage_limit_s or None)
     else:
-        _planner(host, scenario, spec.data_dir, spec.outage_limit_s or None)
+        _planner(
+            host,
+            scenario,
+            spec.data_dir,
+            spec.outage_limit_s or None,
+            remote_sequencers=spec.remote_sequencers,
+        )
     return host
 
 
@@ -398,18 +415,23 @@ class PlannerParts:
     mission : PersistentMissionPlanner
         The mission planner with its store.
     sequencers : dict
-        Robot -> plan sequencer.
+        Robot -> plan sequencer (or handle on a remote one).
     guards : dict
-        Robot -> schema guard.
+        Robot -> schema guard (none with remote sequencers: they keep their own).
     """
 
     mission: PersistentMissionPlanner
-    sequencers: dict[str, PlanSequencer]
+    sequencers: dict[str, PlanDriver]
     guards: dict[str, SchemaGuard]
 
 
 def _planner(
-    host: NodeHost, scenario: Scenario, data_dir: Path, outage_limit_s: float | None = None
+    host: NodeHost,
+    scenario: Scenario,
+    data_dir: Path,
+    outage_limit_s: float | None = None,
+    *,
+    remote_sequencers: bool = False,
 ) -> PlannerParts:
     bus, executor = host.bus, host.executor
     world = scenario.world
@@ -425,27 +447,19 @@ def _planner(
     store = OrderStore.in_directory(data_dir)
     planner = MissionPlanner(path_sequencer, bus.clock, config)
     mission = PersistentMissionPlanner(planner, store)
-    rng = np.random.default_rng(scenario.seed + 1)
-    sequencers: dict[str, PlanSequencer] = {}
+    sequencers: dict[str, PlanDriver] = {}
     guards: dict[str, SchemaGuard] = {}
     for robot in scenario.robots:
-        sequencer = PlanSequencer(
-            robot.name,
-            path_sequencer,
-            config,
-            np.random.default_rng(rng.integers(2**32)),
-            traffic=True,
-        )
-        sequencer.attach(bus)
-        sequencer.add_to(executor)
-        sequencers[robot.name] = sequencer
-        guard = SchemaGuard(bus, host.transport, robot.name, outage_limit_s=outage_limit_s)
+        if remote_sequencers:
+            sequencers[robot.name] = RemoteSequencer(
+                bus, robot.name, topology, accept_timeout_s=config.accept_timeout_s
+            )
+            continue
+        sequencer = _guarded_sequencer(host, scenario, robot.name, path_sequencer, config)
+        guard = _schema_guard(host, sequencer, outage_limit_s)
         guard.on_outage.append(partial(_fail_running, planner, robot.name))
-        executor.add(guard.tick, rate_hz=GUARD_RATE_HZ, name=f"{robot.name}/guard")
-        _wait_while_down(sequencer, guard)
-        guard.on_back.append(partial(_hold_again, sequencer))
+        sequencers[robot.name] = sequencer
         guards[robot.name] = guard
-        host.declare_alive(ComponentId(robot.name, "plan_sequencer"))
     poses = {name: bus.latest(topics.pose(name), PoseFix) for name in robots}
     releases = {name: bus.publisher(topics.feedback(name), Feedback) for name in robots}
 
@@ -469,6 +483,7 @@ def _planner(
             _hold_spur_again(traffic, name, (fix.pose.x_m, fix.pose.y_m))
         for name in robots:  # a hold of a planner that died ends; the new one holds anew
             releases[name].publish(Feedback(TRAFFIC_SENDER, None, 1.0, bus.clock.now_s()))
+        planner.locate = partial(_locate, world, topology, poses, config.pose_max_age_s)
         planner.add_to(executor)
         mission.serve(bus)
         mission.restore()
@@ -476,13 +491,10 @@ def _planner(
         return True
 
     host.ready_when(relocalise, "a live pose of every robot (re-localisation)")
-    publishers = {r: bus.publisher(plan_state_topic(r), PlanState) for r in sequencers}
-
-    def republish() -> None:
-        for name, sequencer in sequencers.items():
-            publishers[name].publish(sequencer.plan_state())
-
-    executor.add(republish, rate_hz=PLAN_STATE_REPEAT_HZ, name="plan-states")
+    if not remote_sequencers:
+        _republish_plan_states(
+            host, [s for s in sequencers.values() if isinstance(s, PlanSequencer)]
+        )
     host.declare_alive(ComponentId(FLEET, "mission_planner"))
     _log.info("mission planner: robots %s, orders in %s", ", ".join(robots), store.path)
     return PlannerParts(mission, sequencers, guards)
@@ -508,6 +520,78 @@ def _hold_spur_again(traffic: TrafficManager, robot: str, position_m: tuple[floa
             )
 
 
+def _guarded_sequencer(
+    host: NodeHost,
+    scenario: Scenario,
+    robot: str,
+    path_sequencer: PathSequencer,
+    config: PlanningConfig,
+) -> PlanSequencer:
+    """Build, attach and schedule one robot's plan sequencer (its escape noise seeded per robot)."""
+    names = [r.name for r in scenario.robots]
+    seed = np.random.default_rng(scenario.seed + 1).integers(2**32, size=len(names))
+    sequencer = PlanSequencer(
+        robot,
+        path_sequencer,
+        config,
+        np.random.default_rng(seed[names.index(robot)]),
+        traffic=True,
+    )
+    sequencer.attach(host.bus)
+    sequencer.add_to(host.executor)
+    host.declare_alive(ComponentId(robot, "plan_sequencer"))
+    return sequencer
+
+
+def _schema_guard(
+    host: NodeHost, sequencer: PlanSequencer, outage_limit_s: float | None
+) -> SchemaGuard:
+    """Put a schema guard beside a plan sequencer: it holds the robot while a schema is down."""
+    robot = sequencer.robot
+    guard = SchemaGuard(host.bus, host.transport, robot, outage_limit_s=outage_limit_s)
+    host.executor.add(guard.tick, rate_hz=GUARD_RATE_HZ, name=f"{robot}/guard")
+    _wait_while_down(sequencer, guard)
+    guard.on_back.append(partial(_hold_again, sequencer))
+    return guard
+
+
+def _republish_plan_states(host: NodeHost, sequencers: list[PlanSequencer]) -> None:
+    """Publish every sequencer's plan state at :data:`PLAN_STATE_REPEAT_HZ` (late listeners)."""
+    publishers = [(s, host.bus.publisher(plan_state_topic(s.robot), PlanState)) for s in sequencers]
+
+    def republish() -> None:
+        for sequencer, publisher in publishers:
+            publisher.publish(sequencer.plan_state())
+
+    host.executor.add(republish, rate_hz=PLAN_STATE_REPEAT_HZ, name="plan-states")
+
+
+# --- plan sequencer -------------------------------------------------------------------------------
+
+
+def _sequencer(
+    host: NodeHost, scenario: Scenario, robot: str, outage_limit_s: float | None
+) -> PlanSequencer:
+    names = [r.name for r in scenario.robots]
+    if robot not in names:
+        raise InputError(f"unknown robot {robot!r}; robots of the scenario: {', '.join(names)}")
+    bus = host.bus
+    topology = WorldTopology(build_route_graph(scenario.world))
+    serve_beacon(bus, Beacon(topology))  # a replica: the schemas' calls outlive the planner
+    config = remote_planning_config(PlanningConfig(time_limit_s=scenario.time_limit_s))
+    sequencer = _guarded_sequencer(host, scenario, robot, PathSequencer(topology), config)
+    guard = _schema_guard(host, sequencer, outage_limit_s)
+    guard.on_outage.append(sequencer.abort)
+    PlanServer(bus, sequencer, topology)
+    _republish_plan_states(host, [sequencer])
+    pose = bus.latest(topics.pose(robot), PoseFix)
+    host.ready_when(
+        lambda: pose.fresh(config.pose_max_age_s) is not None, f"a live pose on {pose.topic}"
+    )
+    _log.info("%s: plan sequencer (guard, beacon replica) on %s", robot, plan_action(robot))
+    return sequencer
+
+
 def _fail_running(planner: MissionPlanner, robot: str, reason: str) -> None:
     """Fail ``robot``'s running order (its schemas stayed unreachable too long)."""
     order_id = planner.running(robot) if robot in planner.robots else None
@@ -522,6 +606,18 @@ def _hold_again(sequencer: PlanSequencer, schema: str) -> None:
         bus.publisher(topics.feedback(sequencer.robot), Feedback).publish(
             Feedback(TRAFFIC_SENDER, None, 0.0, bus.clock.now_s())
         )
+
+
+def _locate(
+    world: World,
+    topology: WorldTopology,
+    poses: dict[str, Latest[PoseFix]],
+    max_age_s: float,
+    robot: str,
+) -> int | None:
+    """Return where ``robot`` stands by its live pose (None without a fresh one)."""
+    fix = poses[robot].fresh(max_age_s)
+    return None if fix is None else relocalised_tag(world, topology, fix.pose)
 
 
 def relocalised_tag(world: World, topology: WorldTopology, pose: Pose2D) -> int:

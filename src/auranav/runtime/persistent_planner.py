@@ -118,14 +118,9 @@ class PersistentMissionPlanner:
             order_id = None if planner_id is None else self._store_id.get(planner_id)
             if order_id is None:
                 continue
-            sequencer = self.planner.sequencer(robot)
-            plan = sequencer.plan
-            step = (
-                sequencer.state,
-                sequencer.leg_index,
-                len(plan.legs) if plan is not None else 0,
-                sequencer.last_tag,
-            )
+            plan_state = self.planner.sequencer(robot).plan_state()
+            last = plan_state.start_tag if plan_state.leg_index > 0 else None
+            step = (plan_state.state, plan_state.leg_index, plan_state.leg_count, last)
             if self._steps.get(order_id) == step:
                 continue
             self._steps[order_id] = step

@@ -4,13 +4,14 @@ from __future__ import annotations
 
 from auranav.bus.registry import MessageRegistry, bus_registry
 from auranav.planning.messages import PLANNING_MESSAGE_TYPES
+from auranav.runtime.remote_sequencer import REMOTE_SEQUENCER_TYPES
 from auranav.schemas.messages import SCHEMA_MESSAGE_TYPES
 from auranav.services.beacon import BEACON_MESSAGE_TYPES
 from auranav.services.field_server import FIELD_MESSAGE_TYPES
 
 
 def runtime_registry() -> MessageRegistry:
-    """Return the registry of the bus, schema, service and planning messages.
+    """Return the registry of the bus, schema, service, planning and plan-action messages.
 
     Returns
     -------
@@ -22,4 +23,5 @@ def runtime_registry() -> MessageRegistry:
         *BEACON_MESSAGE_TYPES,
         *FIELD_MESSAGE_TYPES,
         *PLANNING_MESSAGE_TYPES,
+        *REMOTE_SEQUENCER_TYPES,
     )

@@ -2,6 +2,7 @@
 #   auranav launch src/auranav/runtime/launch/fleet.yaml      (Ctrl-C stops everything)
 #   auranav order amiro1 "Stock 2"                            (in another terminal)
 #   auranav status
+#   auranav launch src/auranav/runtime/launch/fleet.yaml --restart   (dead nodes started again)
 scenario: realtime.yaml
 speed: 1.0
 data_dir: ../../../../data
@@ -12,3 +13,4 @@ nodes:
   - {kind: sim}
   - {kind: planner}
   - {kind: controller, robot: all}
+  - {kind: sequencer, robot: all}   # plan sequencers of their own: a planner crash leaves robots driving
