@@ -15,6 +15,8 @@ from auranav.scenario.runner import FleetRun
 from auranav.scenario.spec import load_scenario, parse_scenario
 from auranav.scenario.summary import RunSummary
 
+pytestmark = pytest.mark.slow  # whole fleet runs: deselect with -m 'not slow'
+
 STATIONS = ["Stock 1", "Stock 2", "Testing", "Assembly 1", "Assembly 2"]
 LOOP_Y_M = 1.9647  # bottom edge of the transit loop (travel +x)
 
@@ -42,7 +44,6 @@ def assert_all_succeeded(summary: RunSummary) -> None:
     assert summary.collisions == 0, summary.events
 
 
-@pytest.mark.slow
 @pytest.mark.timeout(1800)  # a simulated clock, but 20 orders of CPU: 300 s ran out with load 30
 def test_issue_6_one_robot_drives_all_20_ordered_pairs() -> None:
     chain = euler_chain("Stock 1")
