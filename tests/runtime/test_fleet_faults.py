@@ -30,7 +30,6 @@ from auranav.bus.zenoh_liveliness import ComponentId
 from auranav.planning.messages import OrderStatus
 from auranav.runtime.client import PLANNER, FleetClient
 
-
 ROBOT = "amiro1"
 OTHERS = "amiro1_schemas"
 SEQUENCER = "amiro1_sequencer"
