@@ -114,3 +114,22 @@ def test_stale_pose_with_actions_is_a_fault(rig):
     assert rig.tick(schema) is Status.FAILURE
     assert "/amiro1/pose is stale: no message yet" in schema.failure_reason
     assert cmds[-1].v_mps == 0.0
+
+
+def test_a_pose_older_than_the_start_is_waited_for_as_a_missing_one(rig):
+    # a goal sent again after a lost link: the last fix the process holds is from before the
+    # outage; it is not yet a fault, the first fix since the start may be on its way
+    rig.pose(0.0, 0.0, 0.0)
+    rig.at(7.0)
+    schema, cmds = make(rig, "default")
+    send(rig, "move_to_target", 0.1, 0.0)
+    assert rig.tick(schema) is Status.RUNNING
+    assert schema.feedback_message == "waiting for the first message on /amiro1/pose"
+    rig.at(7.3)
+    rig.pose(0.0, 0.0, 0.0)  # it arrives: the schema drives
+    send(rig, "move_to_target", 0.1, 0.0)
+    assert rig.tick(schema) is Status.RUNNING and cmds[-1].v_mps > 0.0
+    rig.at(8.0)  # and goes stale again: a fault as ever
+    send(rig, "move_to_target", 0.1, 0.0)
+    assert rig.tick(schema) is Status.FAILURE
+    assert "/amiro1/pose is stale: latest is 0.7" in schema.failure_reason

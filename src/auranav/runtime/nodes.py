@@ -94,12 +94,13 @@ ON_STATION_M = 0.06
 its wheels on the crossbar, a few centimetres from the tag; RFID reads within 0.10 m)."""
 STEP_RECORD_HZ = 10.0
 """Rate at which the planner stores the steps of the running orders."""
-REMOTE_SERVICE_TIMEOUT_S = 2.0
+REMOTE_SERVICE_TIMEOUT_S = 5.0
 """Least timeout (bus seconds) of a schema's beacon calls: the beacon runs in the planner's
-process, and a process on a loaded machine may wait a second for a core (0.5 s in one process)."""
-REMOTE_ACCEPT_TIMEOUT_S = 3.0
+process, and a process on a loaded machine may wait seconds for a core (0.5 s in one process;
+a whole fleet stood still for 7 s with load 47 on 2 cores)."""
+REMOTE_ACCEPT_TIMEOUT_S = 10.0
 """Least time (bus seconds) a plan sequencer gives a schema process to accept a goal."""
-REMOTE_TRAFFIC_TIMEOUT_S = 1.0
+REMOTE_TRAFFIC_TIMEOUT_S = 2.0
 """Least timeout (bus seconds) of a permit request (unanswered: the robot holds, asks again)."""
 
 _log = logging.getLogger(__name__)
@@ -681,8 +682,13 @@ class _GuardedProgress(ProgressMonitor):
     def observe(
         self, t_s: float, position_m: tuple[float, float] | None, *, waiting: bool
     ) -> Progress:
-        """Observe as the base class, waiting also while a schema of the guard is down."""
-        return super().observe(t_s, position_m, waiting=waiting or bool(self.guard.down))
+        """Observe as the base class, waiting also while a schema is down or the pose missing.
+
+        A missing pose is the simulator's (or the link's) outage, not the robot's stall: the
+        schemas fail on stale inputs by their own limits if it lasts.
+        """
+        held = waiting or bool(self.guard.down) or position_m is None
+        return super().observe(t_s, position_m, waiting=held)
 
 
 def _wait_while_down(sequencer: PlanSequencer, guard: SchemaGuard) -> None:

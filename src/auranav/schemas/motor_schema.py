@@ -12,8 +12,9 @@ the sum is the same; a schema that ticks every 10 ms while its input changes eve
 one held at gain 0, sends half the messages). The last action held back this way is sent, with
 its own stamp, as soon as the schema stops acting (a tick without output, its end, a cancel),
 so move-robot's window lets it expire exactly when it would have. A message that has not
-arrived yet is tolerated for its topic's maximum age after the start (the schema runs without
-output meanwhile); after that, and for any message that went stale, it is a fault.
+arrived yet since the start (none at all, or only one older than the start) is tolerated for
+its topic's maximum age after the start (the schema runs without output meanwhile); after that,
+and for any message that went stale, it is a fault.
 """
 
 from __future__ import annotations
@@ -206,8 +207,10 @@ class MotorSchema(ABC):
         try:
             status = self.update()
         except StaleInput as exc:
-            if math.isinf(exc.age_s) and self.now_s() - self._started_s <= exc.max_age_s:
-                # just started: the first message may still be on its way (not yet a fault)
+            running_s = self.now_s() - self._started_s
+            if exc.age_s > running_s and running_s <= exc.max_age_s:
+                # just started: the first message since the start (none yet, or only one older
+                # than this run, e.g. from before a lost link) may still be on its way
                 self.output = None
                 self.feedback_message = f"waiting for the first message on {exc.topic}"
                 status = Status.RUNNING
