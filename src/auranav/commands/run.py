@@ -45,7 +45,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     p.add_argument("--video", metavar="FILE", help="write a video (.gif or .mp4)")
     p.add_argument("--video-fps", type=float, default=20.0, metavar="FPS", help="video frame rate")
     p.add_argument("--video-width", type=int, default=640, metavar="PX", help="video width")
-    p.add_argument("--log", metavar="DIR", help="write tracking.csv and events.json to DIR")
+    p.add_argument(
+        "--log",
+        metavar="DIR",
+        help="write tracking.csv and events.json (collisions, orders, parking, wait-for) to DIR",
+    )
     p.add_argument(
         "--rosbag",
         metavar="FILE.bag",
@@ -72,6 +76,15 @@ def _scenario(args: argparse.Namespace):  # type: ignore[no-untyped-def]
             raise UsageError(str(error)) from None
         scenario = replace(scenario, preset=args.preset.lower(), schema_config=config)
     if args.robots is not None:
+        from auranav.commands.world import world_capacity
+        from auranav.world.route_graph import build_route_graph
+
+        capacity = world_capacity(build_route_graph(scenario.world))
+        if args.robots > capacity.total:
+            raise UsageError(
+                f"--robots {args.robots} is beyond the {scenario.world.name} world's "
+                f"{capacity.describe()}"
+            )
         scenario = with_robot_count(scenario, args.robots)
     return scenario
 
@@ -143,7 +156,14 @@ def run(args: argparse.Namespace) -> int:
             bag.close()
         if tracking is not None and staging is not None and log_dir is not None:
             tracking.close()
-            events = {"collisions": summary.events, "orders": summary.to_json()["orders"]}
+            events = {
+                "collisions": summary.events,
+                "orders": summary.to_json()["orders"],
+                "parked": summary.parked,
+                "wait_for": [
+                    {"time_s": round(t, 2), "text": text} for t, text in fleet.traffic.wait_for.log
+                ],
+            }
             (staging / "events.json").write_text(json.dumps(events, indent=2) + "\n")
             for name in ("tracking.csv", "events.json"):
                 (staging / name).replace(log_dir / name)

@@ -59,7 +59,8 @@ from auranav.planning.mission_planner import MissionPlanner, PlanDriver
 from auranav.planning.path_sequencer import PathSequencer
 from auranav.planning.plan_sequencer import PlanSequencer
 from auranav.planning.progress import Progress, ProgressMonitor
-from auranav.planning.traffic import TrafficManager, serve_traffic, traffic_map_from_graph
+from auranav.planning.traffic_manager import TrafficManager, serve_traffic
+from auranav.planning.traffic_map import traffic_map_from_graph
 from auranav.planning.world_topology import WorldTopology
 from auranav.runtime.node_host import NodeHost
 from auranav.runtime.order_store import OrderStore
@@ -444,6 +445,7 @@ def _planner(
     robots = [robot.name for robot in scenario.robots]
     traffic = TrafficManager(traffic_map_from_graph(graph), TrafficConfig(), bus.clock)
     traffic.attach(bus, robots)
+    traffic.add_to(executor)
     serve_traffic(bus, traffic)
     store = OrderStore.in_directory(data_dir)
     planner = MissionPlanner(path_sequencer, bus.clock, config)
@@ -461,6 +463,7 @@ def _planner(
         guard.on_outage.append(partial(_fail_running, planner, robot.name))
         sequencers[robot.name] = sequencer
         guards[robot.name] = guard
+    traffic.abort_robot = lambda robot, reason: sequencers[robot].abort(reason)
     poses = {name: bus.latest(topics.pose(name), PoseFix) for name in robots}
     releases = {name: bus.publisher(topics.feedback(name), Feedback) for name in robots}
 
