@@ -11,6 +11,7 @@ import tempfile
 from pathlib import Path
 
 from auranav.errors import InputError, UsageError
+from auranav.scenario.recorder import RECORDING_SUFFIXES
 from auranav.schemas.config import SchemaConfig
 
 VIDEO_PERIOD_S = 0.5
@@ -45,6 +46,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     p.add_argument("--video-fps", type=float, default=20.0, metavar="FPS", help="video frame rate")
     p.add_argument("--video-width", type=int, default=640, metavar="PX", help="video width")
     p.add_argument("--log", metavar="DIR", help="write tracking.csv and events.json to DIR")
+    p.add_argument(
+        "--record",
+        metavar="FILE",
+        help="write a recording (.mcap: Foxglove scene, poses and event log)",
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
     p.set_defaults(handler=run)
 
@@ -70,6 +76,14 @@ def _scenario(args: argparse.Namespace):  # type: ignore[no-untyped-def]
     return scenario
 
 
+def _make_folder(folder: Path) -> None:
+    """Create an output folder (and its parents) or fail with one line."""
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise InputError(f"cannot create folder {folder}: {error.strerror}") from None
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the scenario and print the summary.
 
@@ -86,9 +100,14 @@ def run(args: argparse.Namespace) -> int:
     video_path = Path(args.video) if args.video else None
     if video_path is not None and video_path.suffix.lower() not in (".gif", ".mp4"):
         raise UsageError(f"--video must name a .gif or .mp4 file, got {args.video!r}")
+    if args.record and Path(args.record).suffix.lower() not in RECORDING_SUFFIXES:
+        raise UsageError(
+            f"--record must name a {' or '.join(RECORDING_SUFFIXES)} file, got {args.record!r}"
+        )
     if not (math.isfinite(args.video_fps) and 0 < args.video_fps <= 100):
         raise UsageError(f"--video-fps must be in (0, 100], got {args.video_fps}")
     scenario = _scenario(args)
+    from auranav.scenario.recorder import Recorder, open_output
     from auranav.scenario.runner import FleetRun
     from auranav.sim.tracking_log import TrackingLog
     from auranav.viz.video import RunVideo
@@ -101,17 +120,17 @@ def run(args: argparse.Namespace) -> int:
         except OSError as error:
             raise InputError(f"cannot create log folder {log_dir}: {error.strerror}") from None
         staging = Path(tempfile.mkdtemp(prefix=".auranav-run-", dir=log_dir))
-    if video_path is not None and not video_path.parent.exists():
-        try:
-            video_path.parent.mkdir(parents=True, exist_ok=True)
-        except OSError as error:
-            raise InputError(
-                f"cannot create folder {video_path.parent}: {error.strerror}"
-            ) from None
+    if video_path is not None:
+        _make_folder(video_path.parent)
     tracking = TrackingLog(staging / "tracking.csv") if staging is not None else None
     video = None
+    recorder: Recorder | None = None
     try:
         fleet = FleetRun(scenario, tracking_log=tracking)
+        if args.record:
+            record_path = Path(args.record)
+            _make_folder(record_path.parent)
+            recorder = fleet.recorder([open_output(record_path)])
         if video_path is not None:
             world = scenario.world
             video = RunVideo(
@@ -125,6 +144,8 @@ def run(args: argparse.Namespace) -> int:
         summary = fleet.run(video=video, video_period_s=VIDEO_PERIOD_S, progress=not args.json)
         if video is not None:
             video.close()
+        if recorder is not None:
+            recorder.close()
         if tracking is not None and staging is not None and log_dir is not None:
             tracking.close()
             events = {"collisions": summary.events, "orders": summary.to_json()["orders"]}
@@ -134,6 +155,8 @@ def run(args: argparse.Namespace) -> int:
     except BaseException:
         if video is not None:
             video.discard()
+        if recorder is not None:
+            recorder.discard()
         if tracking is not None:
             tracking.discard()
         raise
@@ -149,4 +172,6 @@ def run(args: argparse.Namespace) -> int:
             print(f"wrote {video_path}")
         if log_dir is not None:
             print(f"wrote {log_dir / 'tracking.csv'} and {log_dir / 'events.json'}")
+        if args.record:
+            print(f"wrote {args.record}")
     return 0 if summary.all_succeeded else 1

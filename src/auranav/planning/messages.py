@@ -70,9 +70,12 @@ class PlanState(Message):
         Last event or failure reason, for humans.
     stamp_s : float
         Bus time of the change, in seconds.
+    leg_key : str
+        ``str(LegKey)`` of the current leg ("" without one), so a viewer can draw it.
     """
 
     TYPE_NAME: ClassVar[str] = "planning.PlanState"
+    VERSION: ClassVar[int] = 2
     robot: str
     state: str
     leg_index: int
@@ -84,6 +87,7 @@ class PlanState(Message):
     hold: str
     detail: str
     stamp_s: float
+    leg_key: str = ""
 
 
 @dataclass(frozen=True, slots=True)

@@ -244,6 +244,7 @@ class PlanSequencer:
             hold=self.hold or ("queue" if self._queued() else ""),
             detail=self.detail,
             stamp_s=self.bus.clock.now_s(),
+            leg_key=leg.key if leg else "",
         )
 
     # --- commands -------------------------------------------------------------------------------

@@ -20,6 +20,7 @@ from __future__ import annotations
 import logging
 import math
 from collections import deque
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -31,6 +32,7 @@ from auranav.planning.path_sequencer import PathSequencer, PlanningError
 from auranav.planning.plan_sequencer import PlanSequencer
 from auranav.planning.traffic import TrafficManager, serve_traffic, traffic_map_from_graph
 from auranav.planning.world_topology import WorldTopology
+from auranav.scenario.fleet_frame import Reservation
 from auranav.scenario.metrics import (
     LegInterval,
     LoopCoordinate,
@@ -39,6 +41,7 @@ from auranav.scenario.metrics import (
     overtakes,
     queue_waits,
 )
+from auranav.scenario.recorder import RECORD_RATE_HZ, Recorder, RecordingOutput, RecordingScene
 from auranav.scenario.sim_rig import ProgressBar, SimRig
 from auranav.scenario.spec import Scenario
 from auranav.scenario.summary import OrderRecord, RunSummary
@@ -398,6 +401,83 @@ class FleetRun:
             hold = seq.hold
             out[name] = f"{seq.state} ({hold})" if hold else seq.state
         return out
+
+    # --- what watchers see (recorder, web view) ---------------------------------------------------
+
+    def true_poses(self) -> dict[str, tuple[float, float, float]] | None:
+        """Return every robot's true pose, or None before the simulator's first step.
+
+        Returns
+        -------
+        dict or None
+            Robot -> (x_m, y_m, heading_rad).
+        """
+        if not self.rig.driver.started:
+            return None
+        return {
+            name: (float(x), float(y), float(th))
+            for name, (x, y, th) in zip(
+                self.rig.robot_names, self.rig.sim.true_pose.tolist(), strict=True
+            )
+        }
+
+    def reservations(self) -> list[Reservation]:
+        """Return the two-way spurs the traffic manager has granted, with their holders.
+
+        Returns
+        -------
+        list of Reservation
+        """
+        out = []
+        for track in self.traffic.map.side_tracks:
+            if track.two_way:
+                holder = self.traffic.spur_holder(track.station_tag)
+                if holder is not None:
+                    out.append(Reservation(f"spur of {track.station}", holder))
+        return out
+
+    def scene(self) -> RecordingScene:
+        """Return the world, route graph and robots of this run (for recordings and views).
+
+        Returns
+        -------
+        RecordingScene
+        """
+        return RecordingScene(
+            self.scenario.name, self.scenario.world, self.graph, tuple(self.rig.robot_names)
+        )
+
+    def recorder(
+        self, outputs: Sequence[RecordingOutput], *, rate_hz: float = RECORD_RATE_HZ
+    ) -> Recorder:
+        """Return a recorder of this run, scheduled on its executor.
+
+        Parameters
+        ----------
+        outputs : sequence of RecordingOutput
+            Where to write (the caller closes the recorder after :meth:`run`).
+        rate_hz : float
+            Frames per second of simulated time.
+
+        Returns
+        -------
+        Recorder
+            True poses, every order (parking moves included), parking notes, spur
+            reservations and collisions.
+        """
+        recorder = Recorder(
+            self.rig.bus,
+            self.scene(),
+            outputs,
+            poses=self.true_poses,
+            orders=lambda: self.mission.orders,
+            notes=lambda: self.parked,
+            reservations=self.reservations,
+            collisions=lambda: self.rig.driver.events,
+            rate_hz=rate_hz,
+        )
+        recorder.add_to(self.rig.executor)
+        return recorder
 
     def run(
         self, *, video: RunVideo | None = None, video_period_s: float = 0.5, progress: bool = False

@@ -143,7 +143,7 @@ class SimRig:
         )
         self.driver = SimDriver(self.sim, self.bus, seed=seed)
         self.driver_job = self.executor.add(self.driver, rate_hz=self.driver.rate_hz, name="sim")
-        self.observer = FleetObserver(self.bus, self.sim.robot_names)
+        self.observer = FleetObserver(self.bus, self.sim.robot_names, sensors=False)
         self.robot_names = self.sim.robot_names
 
     def tracks(self) -> list[Track]:

@@ -1,0 +1,159 @@
+"""The recorder and its MCAP output (issue 14): read back with the ``mcap`` library.
+
+One two-robot run on the Assembly Line is recorded at 10 Hz; the file is read back with
+``mcap`` (and ``mcap-protobuf-support`` to decode the Foxglove messages): channels, schemas,
+counts, time order, and the recorded poses against the simulator's noise-free tracking log.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+import pytest
+from mcap.reader import make_reader
+from mcap_protobuf.decoder import DecoderFactory
+
+from auranav.cli import main
+from auranav.errors import InputError
+from auranav.scenario.mcap_output import McapOutput
+from auranav.scenario.recorder import Recorder, open_output
+from auranav.scenario.runner import FleetRun
+from auranav.scenario.spec import parse_scenario
+from auranav.scenario.summary import RunSummary
+
+LOOP_Y_M = 1.9647
+
+SCENARIO = {
+    "world": "aal",
+    "seed": 4,
+    "time_limit_s": 120,
+    "robots": [
+        {"name": "amiro1", "x_m": 2.30, "y_m": LOOP_Y_M, "heading_deg": 0},
+        {"name": "amiro2", "x_m": 1.60, "y_m": LOOP_Y_M, "heading_deg": 0},
+    ],
+    "orders": [{"robot": "amiro1", "to": "Testing"}, {"robot": "amiro2", "to": "Stock 2"}],
+}
+
+
+@pytest.fixture(scope="module")
+def recorded(
+    tmp_path_factory: pytest.TempPathFactory,
+) -> tuple[FleetRun, RunSummary, Recorder, Path]:
+    path = tmp_path_factory.mktemp("rec") / "run.mcap"
+    fleet = FleetRun(parse_scenario(SCENARIO, name="recorded"))
+    recorder = fleet.recorder([open_output(path)])
+    summary = fleet.run()
+    recorder.close()
+    return fleet, summary, recorder, path
+
+
+def read(path: Path) -> list[tuple[str, str, int, object]]:
+    with path.open("rb") as stream:
+        reader = make_reader(stream, decoder_factories=[DecoderFactory()])
+        return [
+            (channel.topic, schema.name, message.log_time, proto)
+            for schema, channel, message, proto in reader.iter_decoded_messages(
+                log_time_order=False
+            )
+        ]
+
+
+def test_issue_14_mcap_has_foxglove_channels_and_counts(recorded) -> None:
+    fleet, summary, recorder, path = recorded
+    assert all(o.status == "succeeded" for o in summary.orders), summary.orders
+    with path.open("rb") as stream:
+        summary_section = make_reader(stream).get_summary()
+    assert summary_section is not None
+    channels = {
+        c.topic: (summary_section.schemas[c.schema_id].name, c.message_encoding)
+        for c in summary_section.channels.values()
+    }
+    assert channels == {
+        "/map": ("foxglove.SceneUpdate", "protobuf"),
+        "/robots": ("foxglove.SceneUpdate", "protobuf"),
+        "/vectors": ("foxglove.SceneUpdate", "protobuf"),
+        "/legs": ("foxglove.SceneUpdate", "protobuf"),
+        "/events": ("foxglove.Log", "protobuf"),
+        "/amiro1/pose": ("foxglove.PoseInFrame", "protobuf"),
+        "/amiro2/pose": ("foxglove.PoseInFrame", "protobuf"),
+    }
+    counts = Counter(topic for topic, *_ in read(path))
+    frames = recorder.frames
+    # 10 Hz over the whole run (plus the last frame at the end)
+    assert abs(frames - 10 * summary.sim_time_s) <= 3
+    assert counts["/map"] == 1
+    assert counts["/robots"] == counts["/vectors"] == frames
+    assert counts["/amiro1/pose"] == counts["/amiro2/pose"] == frames
+    # a leg per change: at least one leg each for both robots, at most one update per frame
+    assert 2 <= counts["/legs"] <= frames
+
+
+def test_issue_14_mcap_is_in_time_order_and_poses_match_the_tracking_log(recorded) -> None:
+    fleet, summary, recorder, path = recorded
+    messages = read(path)
+    times = [t for _, _, t, _ in messages]
+    assert times == sorted(times)
+    assert times[0] >= 0 and times[-1] <= summary.sim_time_s * 1e9 + 1
+    track = {t.robot: t for t in fleet.rig.tracks()}["amiro1"]
+    checked = 0
+    for topic, _, log_time, proto in messages:
+        if topic != "/amiro1/pose":
+            continue
+        t_s = log_time / 1e9
+        stamp = proto.timestamp.seconds + proto.timestamp.nanos / 1e9  # type: ignore[attr-defined]
+        assert stamp == pytest.approx(t_s, abs=1e-9)
+        assert proto.frame_id == "map"  # type: ignore[attr-defined]
+        i = int(np.argmin(np.abs(track.time_s - t_s)))
+        if abs(track.time_s[i] - t_s) > 1e-6:
+            continue  # the tracking log runs at 15 Hz, the recording at 10 Hz
+        position = proto.pose.position  # type: ignore[attr-defined]
+        assert position.x == pytest.approx(track.pose[i, 0], abs=0.01)
+        assert position.y == pytest.approx(track.pose[i, 1], abs=0.01)
+        checked += 1
+    assert checked > 20
+
+
+def test_issue_14_mcap_scene_and_event_log(recorded) -> None:
+    fleet, summary, recorder, path = recorded
+    messages = read(path)
+    (map_update,) = [p for topic, _, _, p in messages if topic == "/map"]
+    (entity,) = map_update.entities  # type: ignore[attr-defined]
+    assert entity.id == "map" and entity.frame_id == "map"
+    assert len(entity.lines) == len(fleet.graph.network.edges)
+    assert {t.text for t in entity.texts} >= {"Stock 1", "Testing", "Assembly 2"}
+    robots = [p for topic, _, _, p in messages if topic == "/robots"]
+    assert {e.id for e in robots[-1].entities} == {"amiro1", "amiro2"}  # type: ignore[attr-defined]
+    labels = {t.text for u in robots for e in u.entities for t in e.texts}  # type: ignore[attr-defined]
+    assert any("navigate_to_descent" in label for label in labels)
+    vectors = [p for topic, _, _, p in messages if topic == "/vectors"]
+    arrows = max(len(e.arrows) for u in vectors for e in u.entities)  # type: ignore[attr-defined]
+    assert arrows >= 3  # at least two schemas and their sum at some moment
+    events = [p.message for topic, _, _, p in messages if topic == "/events"]  # type: ignore[attr-defined]
+    assert "order 1 amiro1 -> Testing: succeeded" in events
+    assert "order 2 amiro2 -> Stock 2: succeeded" in events
+    assert any(e.startswith("navigate_to_goal, leg") for e in events)
+
+
+def test_issue_14_a_discarded_recording_leaves_no_file(tmp_path: Path) -> None:
+    target = tmp_path / "kept.mcap"
+    target.write_bytes(b"old")
+    fleet = FleetRun(parse_scenario({**SCENARIO, "time_limit_s": 1}, name="short"))
+    recorder = fleet.recorder([McapOutput(target)])
+    fleet.rig.executor.run_until(0.5)
+    assert recorder.frames > 0
+    recorder.discard()
+    assert target.read_bytes() == b"old"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["kept.mcap"]
+
+
+def test_issue_14_recording_formats_are_checked(tmp_path: Path, capsys) -> None:
+    with pytest.raises(InputError, match=r"format must be one of \.mcap, got '\.bagz'"):
+        open_output(tmp_path / "x.bagz")
+    with pytest.raises(InputError, match="does not exist"):
+        open_output(tmp_path / "missing" / "x.mcap")
+    with pytest.raises(SystemExit) as exit_info:
+        main(["run", "thesis_lap", "--record", str(tmp_path / "x.txt")])
+    assert exit_info.value.code == 2
+    assert "--record must name a .mcap file, got" in capsys.readouterr().err
