@@ -15,10 +15,10 @@ $(STAMP): pyproject.toml
 
 setup: $(STAMP)
 
-## The main job: the Assembly Line demo, written to out/.
+## The main job: the Assembly Line demo, written to out/ (summary, video, log, plots, MCAP recording).
 demo: $(STAMP)
 	@mkdir -p out
-	$(VENV)/bin/auranav run default --video out/demo.gif --log out --json > out/summary.json
+	$(VENV)/bin/auranav run default --video out/demo.gif --log out --plots out/plots --record out/demo.mcap --json > out/summary.json
 	$(PY) -c 'import json; from auranav.scenario.summary import print_table; print_table(json.load(open("out/summary.json")))'
 
 ## The whole test suite.

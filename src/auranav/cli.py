@@ -24,6 +24,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "auranav.commands.launch",
     "auranav.commands.order",
     "auranav.commands.status",
+    "auranav.commands.record",
 )
 """The subcommand modules, in the order ``auranav --help`` lists them."""
 

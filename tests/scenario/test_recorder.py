@@ -1,8 +1,10 @@
-"""The recorder and its MCAP output (issue 14): read back with the ``mcap`` library.
+"""The recorder, its MCAP output and its plots (issue 14).
 
-One two-robot run on the Assembly Line is recorded at 10 Hz; the file is read back with
-``mcap`` (and ``mcap-protobuf-support`` to decode the Foxglove messages): channels, schemas,
-counts, time order, and the recorded poses against the simulator's noise-free tracking log.
+One two-robot run on the Assembly Line is recorded at 10 Hz into two outputs of one recorder:
+an MCAP file, read back with ``mcap`` (and ``mcap-protobuf-support`` to decode the Foxglove
+messages): channels, schemas, counts, time order, the recorded poses against the simulator's
+noise-free tracking log; and the plots (PNG files, the cross-track series against the run's
+summary, the Gantt chart's colours).
 """
 
 from __future__ import annotations
@@ -14,14 +16,17 @@ import numpy as np
 import pytest
 from mcap.reader import make_reader
 from mcap_protobuf.decoder import DecoderFactory
+from PIL import Image
 
 from auranav.cli import main
 from auranav.errors import InputError
 from auranav.scenario.mcap_output import McapOutput
+from auranav.scenario.plot_output import PlotOutput
 from auranav.scenario.recorder import Recorder, open_output
 from auranav.scenario.runner import FleetRun
 from auranav.scenario.spec import parse_scenario
 from auranav.scenario.summary import RunSummary
+from auranav.viz.run_plots import PLOT_FILES, STATE_COLOURS
 
 LOOP_Y_M = 1.9647
 
@@ -41,9 +46,10 @@ SCENARIO = {
 def recorded(
     tmp_path_factory: pytest.TempPathFactory,
 ) -> tuple[FleetRun, RunSummary, Recorder, Path]:
-    path = tmp_path_factory.mktemp("rec") / "run.mcap"
+    folder = tmp_path_factory.mktemp("rec")
+    path = folder / "run.mcap"
     fleet = FleetRun(parse_scenario(SCENARIO, name="recorded"))
-    recorder = fleet.recorder([open_output(path)])
+    recorder = fleet.recorder([open_output(path), PlotOutput(folder / "plots")])
     summary = fleet.run()
     recorder.close()
     return fleet, summary, recorder, path
@@ -157,3 +163,30 @@ def test_issue_14_recording_formats_are_checked(tmp_path: Path, capsys) -> None:
         main(["run", "thesis_lap", "--record", str(tmp_path / "x.txt")])
     assert exit_info.value.code == 2
     assert "--record must name a .mcap file, got" in capsys.readouterr().err
+
+
+def test_issue_14_plots_of_the_run(recorded) -> None:
+    fleet, summary, recorder, path = recorded
+    (plots,) = [o for o in recorder.outputs if isinstance(o, PlotOutput)]
+    assert sorted(p.name for p in plots.files) == sorted(PLOT_FILES)
+    for file in plots.files:
+        with Image.open(file) as image:
+            assert image.format == "PNG" and image.width >= 800
+    series = {s.name: s for s in plots.series()}
+    for order in summary.orders:
+        robot = series[order.robot]
+        during = (robot.time_s >= order.start_s) & (robot.time_s <= order.end_s)
+        xte_mm = 1000 * robot.xte_m[during]
+        xte_mm = xte_mm[np.isfinite(xte_mm)]
+        # the 10 Hz true poses against the same centre lines as the summary's 15 Hz log
+        assert xte_mm.size > 5 * (order.end_s - order.start_s)
+        assert np.median(xte_mm) < 3 * max(order.mean_xte_mm, 0.5)
+        assert xte_mm.max() <= order.max_xte_mm + 2.0
+    speed = series["amiro1"].speed_mps
+    assert 0.05 < np.nanmax(speed) < 0.2
+    assert "navigate_to_descent" in series["amiro1"].states
+    # the Gantt chart shows the transit state's colour
+    with Image.open(path.parent / "plots" / "orders.png") as image:
+        colours = {tuple(c) for c in np.asarray(image.convert("RGB")).reshape(-1, 3)[::7]}
+    hex_colour = STATE_COLOURS["navigate_to_descent"].lstrip("#")
+    assert tuple(int(hex_colour[i : i + 2], 16) for i in (0, 2, 4)) in colours

@@ -51,6 +51,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
         metavar="FILE",
         help="write a recording (.mcap: Foxglove scene, poses and event log)",
     )
+    p.add_argument(
+        "--plots",
+        metavar="DIR",
+        help="write PNG plots to DIR: cross-track error, speed, order Gantt chart, throughput",
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
     p.set_defaults(handler=run)
 
@@ -107,7 +112,8 @@ def run(args: argparse.Namespace) -> int:
     if not (math.isfinite(args.video_fps) and 0 < args.video_fps <= 100):
         raise UsageError(f"--video-fps must be in (0, 100], got {args.video_fps}")
     scenario = _scenario(args)
-    from auranav.scenario.recorder import Recorder, open_output
+    from auranav.scenario.plot_output import PlotOutput
+    from auranav.scenario.recorder import Recorder, RecordingOutput, open_output
     from auranav.scenario.runner import FleetRun
     from auranav.sim.tracking_log import TrackingLog
     from auranav.viz.video import RunVideo
@@ -127,10 +133,15 @@ def run(args: argparse.Namespace) -> int:
     recorder: Recorder | None = None
     try:
         fleet = FleetRun(scenario, tracking_log=tracking)
+        outputs: list[RecordingOutput] = []
         if args.record:
             record_path = Path(args.record)
             _make_folder(record_path.parent)
-            recorder = fleet.recorder([open_output(record_path)])
+            outputs.append(open_output(record_path))
+        if args.plots:
+            outputs.append(PlotOutput(args.plots))
+        if outputs:
+            recorder = fleet.recorder(outputs)
         if video_path is not None:
             world = scenario.world
             video = RunVideo(
@@ -174,4 +185,6 @@ def run(args: argparse.Namespace) -> int:
             print(f"wrote {log_dir / 'tracking.csv'} and {log_dir / 'events.json'}")
         if args.record:
             print(f"wrote {args.record}")
+        if args.plots:
+            print(f"wrote the plots to {args.plots}")
     return 0 if summary.all_succeeded else 1

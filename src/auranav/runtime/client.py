@@ -56,11 +56,14 @@ class FleetClient:
         How to reach the hub.
     name : str
         Node name of this client.
+    speed : float
+        The fleet's wall-clock speed factor (its launch file's ``speed``), so that this
+        client's bus time agrees with the fleet's message stamps.
     """
 
-    def __init__(self, settings: ZenohSettings, name: str = "client") -> None:
+    def __init__(self, settings: ZenohSettings, name: str = "client", speed: float = 1.0) -> None:
         self.transport = ZenohTransport.open(settings, Codec(runtime_registry()), sender=name)
-        self.bus = Bus(self.transport, WallClock(start_ns=0), node=name)
+        self.bus = Bus(self.transport, WallClock(speed, start_ns=0), node=name)
         self.transport.add_type_source(self.bus.topic_type)
         self.executor = Executor(self.bus)
         self._submit = self.bus.service_client(MISSION_SUBMIT, SubmitOrder, OrderReport)
