@@ -25,6 +25,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "auranav.commands.order",
     "auranav.commands.status",
     "auranav.commands.record",
+    "auranav.commands.view",
 )
 """The subcommand modules, in the order ``auranav --help`` lists them."""
 

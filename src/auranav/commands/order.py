@@ -33,10 +33,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
 
 
 def _line(report) -> str:  # type: ignore[no-untyped-def]
-    reason = f": {report.reason}" if report.reason else ""
-    return (
-        f"order {report.order_id} {report.robot} -> {report.station}: {report.status.value}{reason}"
-    )
+    from auranav.planning.messages import order_line
+
+    return order_line(report)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -57,6 +57,19 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
         help="write PNG plots to DIR: cross-track error, speed, order Gantt chart, throughput",
     )
     p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
+    p.add_argument(
+        "--view",
+        action="store_true",
+        help="serve a live web view of the run (pause, step, speed; submit and cancel orders); "
+        "the run goes on after the scenario's orders until Ctrl-C",
+    )
+    p.add_argument(
+        "--view-speed", type=float, default=1.0, metavar="K", help="pace of a viewed run"
+    )
+    p.add_argument("--view-paused", action="store_true", help="start a viewed run paused")
+    from auranav.commands.view import add_server_arguments
+
+    add_server_arguments(p, prefix="view-")
     p.set_defaults(handler=run)
 
 
@@ -89,6 +102,25 @@ def _make_folder(folder: Path) -> None:
         raise InputError(f"cannot create folder {folder}: {error.strerror}") from None
 
 
+def _run_viewed(args: argparse.Namespace, fleet):  # type: ignore[no-untyped-def]
+    """Run ``fleet`` behind the live view until Ctrl-C; return its summary."""
+    from auranav.commands.view import build_server
+    from auranav.view.fleet_feed import FeedError, InProcessFeed
+    from auranav.view.live_view import LiveView
+
+    try:
+        feed = InProcessFeed(fleet, speed=args.view_speed, paused=args.view_paused)
+    except FeedError as error:
+        raise UsageError(str(error)) from None
+    view = LiveView(feed, build_server(args, feed, prefix="view-"))
+    view.start()
+    print(f"live view on {view.url} (Ctrl-C ends the run)", file=sys.stderr, flush=True)
+    view.wait()
+    if feed.summary is None:
+        raise InputError(f"the run stopped: {feed.error or 'no summary'}")
+    return feed.summary
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the scenario and print the summary.
 
@@ -109,6 +141,8 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(
             f"--record must name a {' or '.join(RECORDING_SUFFIXES)} file, got {args.record!r}"
         )
+    if args.view and args.video:
+        raise UsageError("--video and --view do not go together (record with --record instead)")
     if not (math.isfinite(args.video_fps) and 0 < args.video_fps <= 100):
         raise UsageError(f"--video-fps must be in (0, 100], got {args.video_fps}")
     scenario = _scenario(args)
@@ -152,7 +186,10 @@ def run(args: argparse.Namespace) -> int:
                 width_px=args.video_width,
                 title=scenario.name,
             )
-        summary = fleet.run(video=video, video_period_s=VIDEO_PERIOD_S, progress=not args.json)
+        if args.view:
+            summary = _run_viewed(args, fleet)
+        else:
+            summary = fleet.run(video=video, video_period_s=VIDEO_PERIOD_S, progress=not args.json)
         if video is not None:
             video.close()
         if recorder is not None:

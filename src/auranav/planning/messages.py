@@ -159,6 +159,25 @@ class OrderReport(Message):
         return self.ended_s - self.started_s
 
 
+def order_line(report: OrderReport) -> str:
+    """Return an order's status as the one line ``auranav order`` and the web view show.
+
+    Parameters
+    ----------
+    report : OrderReport
+        The report.
+
+    Returns
+    -------
+    str
+        E.g. ``"order 3 amiro1 -> Stock 9: failed: unknown station 'Stock 9'; stations: ..."``.
+    """
+    reason = f": {report.reason}" if report.reason else ""
+    return (
+        f"order {report.order_id} {report.robot} -> {report.station}: {report.status.value}{reason}"
+    )
+
+
 @dataclass(frozen=True, slots=True)
 class PermitRequest(Message):
     """A plan sequencer's question to the traffic manager.

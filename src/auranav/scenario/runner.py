@@ -507,12 +507,31 @@ class FleetRun:
             states=self.states,
             progress=bar,
         )
+        return self.finish(timing.wall_time_s)
+
+    def finish(self, wall_time_s: float) -> RunSummary:
+        """End the run now: fail the scenario orders still open, close the legs, measure.
+
+        :meth:`run` calls this; a caller that drives :attr:`rig`'s executor itself (the live
+        view) calls :meth:`submit_orders` first and this at the end.
+
+        Parameters
+        ----------
+        wall_time_s : float
+            Real time the run took, seconds (for the real-time factor).
+
+        Returns
+        -------
+        RunSummary
+        """
         now = self.rig.clock.now_s()
         for record in self.records:
             if record.status in ("queued", "running"):
                 record.reason = (
                     f"scenario time limit of {self.scenario.time_limit_s:g} s reached "
                     f"while {record.status}"
+                    if now >= self.scenario.time_limit_s - 1e-6
+                    else f"run stopped at {now:.1f} s while {record.status}"
                 )
                 if record.status == "running":
                     record.end_s = now
@@ -520,7 +539,7 @@ class FleetRun:
         for log in self._legs.values():
             self._close_leg(log, now)
             log.current = None
-        return self._summary(timing.sim_time_s, timing.wall_time_s)
+        return self._summary(now, wall_time_s)
 
     def _summary(self, sim_time_s: float, wall_time_s: float) -> RunSummary:
         tracks = self.rig.tracks()

@@ -1,0 +1,1 @@
+"""The live web view of a fleet (``auranav view``, ``auranav run --view``)."""
