@@ -35,7 +35,7 @@ CHROMIUM_FLAGS = [
 SCREENSHOT = os.environ.get("AURANAV_VIEW_SCREENSHOT")
 """Also save the page's screenshot there (the README's docs/live-view.png is made so)."""
 
-pytestmark = pytest.mark.slow
+pytestmark = [pytest.mark.slow, pytest.mark.timeout(900)]
 
 
 @pytest.fixture

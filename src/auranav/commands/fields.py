@@ -12,6 +12,7 @@ from auranav.fields.path_fields import along_path_field, toward_path_field
 from auranav.fields.path_image import line_mask, read_path_image
 from auranav.fields.path_shape import analyse_path
 from auranav.files import atomic_write
+from auranav.terminal_progress import Stages
 from auranav.viz.field_pictures import write_field_panels
 
 
@@ -118,40 +119,48 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"--out must name a .npz file, got {out}")
     if args.preview is not None and Path(args.preview).suffix.lower() != ".png":
         raise UsageError(f"--preview must name a .png file, got {args.preview}")
-    mask = line_mask(read_path_image(args.image))
-    shape = analyse_path(mask, resolution_m=args.resolution)
-    along = along_path_field(
-        mask,
-        resolution_m=args.resolution,
-        direction=args.direction,
-        start_m=args.start,
-        shape=shape,
-    )
-    toward = toward_path_field(
-        mask,
-        resolution_m=args.resolution,
-        band_m=args.band,
-        profile=args.toward_profile,
-        shape=shape,
-    )
-
-    def write(tmp: Path) -> None:
-        with tmp.open("wb") as fh:
-            np.savez_compressed(
-                fh,
-                along=along.vectors,
-                toward=toward.vectors,
-                along_mask=along.mask,
-                toward_mask=toward.mask,
-                resolution=np.float64(args.resolution),
-                origin=np.asarray(along.frame.origin_m, dtype=np.float64),
-            )
-
-    atomic_write(out, write)
-    if args.preview is not None:
-        write_field_panels(
-            args.preview, [("along", along), ("toward", toward)], title=Path(args.image).name
+    steps = ["read", "shape", "along", "toward", "write"] + (["preview"] if args.preview else [])
+    with Stages(steps, label="fields") as progress:
+        progress.step("read")
+        mask = line_mask(read_path_image(args.image))
+        progress.step("shape")
+        shape = analyse_path(mask, resolution_m=args.resolution)
+        progress.step("along")
+        along = along_path_field(
+            mask,
+            resolution_m=args.resolution,
+            direction=args.direction,
+            start_m=args.start,
+            shape=shape,
         )
+        progress.step("toward")
+        toward = toward_path_field(
+            mask,
+            resolution_m=args.resolution,
+            band_m=args.band,
+            profile=args.toward_profile,
+            shape=shape,
+        )
+
+        def write(tmp: Path) -> None:
+            with tmp.open("wb") as fh:
+                np.savez_compressed(
+                    fh,
+                    along=along.vectors,
+                    toward=toward.vectors,
+                    along_mask=along.mask,
+                    toward_mask=toward.mask,
+                    resolution=np.float64(args.resolution),
+                    origin=np.asarray(along.frame.origin_m, dtype=np.float64),
+                )
+
+        progress.step("write")
+        atomic_write(out, write)
+        if args.preview is not None:
+            progress.step("preview")
+            write_field_panels(
+                args.preview, [("along", along), ("toward", toward)], title=Path(args.image).name
+            )
     kind = "closed" if shape.closed else "open"
     print(
         f"{args.image}: {kind} path, {shape.length_m:.3f} m; wrote {out}"

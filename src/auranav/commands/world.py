@@ -119,12 +119,18 @@ def _summary(graph: RouteGraph) -> list[str]:
 
 
 def _check(args: argparse.Namespace) -> int:
-    world = load_world(args.world)
-    graph = build_route_graph(world)
-    if args.png:
-        from auranav.world.drawing import draw_route_graph
+    from auranav.terminal_progress import Stages
 
-        path = draw_route_graph(graph, args.png)
+    with Stages(["load", "route graph"] + (["picture"] if args.png else []), label="check") as bar:
+        bar.step("load")
+        world = load_world(args.world)
+        bar.step("route graph")
+        graph = build_route_graph(world)
+        if args.png:
+            from auranav.world.drawing import draw_route_graph
+
+            bar.step("picture")
+            path = draw_route_graph(graph, args.png)
     for line in _summary(graph):
         print(line)
     if args.png:

@@ -7,7 +7,6 @@ until a condition holds or the time limit passes, writing video frames on the wa
 
 from __future__ import annotations
 
-import sys
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -25,6 +24,7 @@ from auranav.sim.obstacles import Obstacle
 from auranav.sim.robot_spec import RobotSpec
 from auranav.sim.simulator import AmiroSim
 from auranav.sim.tracking_log import TrackingLog
+from auranav.terminal_progress import progress_bar
 from auranav.viz.video import RunVideo
 
 
@@ -53,7 +53,7 @@ class RunTiming:
 
 
 class ProgressBar:
-    """A one-line progress bar on stderr, redrawn at most every 0.25 s of wall time.
+    """A progress bar of simulated time on stderr, drawn only on a terminal (tqdm).
 
     Parameters
     ----------
@@ -66,11 +66,10 @@ class ProgressBar:
     def __init__(self, total_s: float, label: str = "run") -> None:
         self.total_s = total_s
         self.label = label
-        self._last = 0.0
-        self._shown = False
+        self._bar = progress_bar(total_s, label=label, unit="s sim")
 
     def update(self, sim_s: float, note: str = "") -> None:
-        """Redraw with the current simulated time.
+        """Move the bar to the current simulated time.
 
         Parameters
         ----------
@@ -79,22 +78,14 @@ class ProgressBar:
         note : str
             Extra text after the bar.
         """
-        now = time.perf_counter()
-        if now - self._last < 0.25:
-            return
-        self._last = now
-        frac = min(1.0, sim_s / self.total_s) if self.total_s > 0 else 1.0
-        width = 30
-        bar = "#" * int(frac * width) + "-" * (width - int(frac * width))
-        sys.stderr.write(f"\r{self.label} [{bar}] {sim_s:6.1f}/{self.total_s:.0f} s sim {note}")
-        sys.stderr.flush()
-        self._shown = True
+        self._bar.n = min(sim_s, self.total_s)
+        if note:
+            self._bar.set_postfix_str(note, refresh=False)
+        self._bar.refresh()
 
     def close(self) -> None:
-        """End the line."""
-        if self._shown:
-            sys.stderr.write("\n")
-            sys.stderr.flush()
+        """Remove the bar."""
+        self._bar.close()
 
 
 class SimRig:
