@@ -26,6 +26,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "auranav.commands.status",
     "auranav.commands.record",
     "auranav.commands.view",
+    "auranav.commands.ros",
 )
 """The subcommand modules, in the order ``auranav --help`` lists them."""
 
