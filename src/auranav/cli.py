@@ -27,6 +27,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "auranav.commands.record",
     "auranav.commands.view",
     "auranav.commands.ros",
+    "auranav.commands.tune",
 )
 """The subcommand modules, in the order ``auranav --help`` lists them."""
 

@@ -9,6 +9,7 @@ import shutil
 import sys
 import tempfile
 from pathlib import Path
+from typing import Any
 
 from auranav.errors import InputError, UsageError
 from auranav.scenario.recorder import RECORDING_SUFFIXES
@@ -55,6 +56,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
         "--plots",
         metavar="DIR",
         help="write PNG plots to DIR: cross-track error, speed, order Gantt chart, throughput",
+    )
+    p.add_argument(
+        "--rosbag",
+        metavar="FILE.bag",
+        help="write the run as a ROS 1 bag (the ROS bridge's topics and types; needs Debian's ROS)",
     )
     p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
     p.add_argument(
@@ -145,6 +151,8 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError("--video and --view do not go together (record with --record instead)")
     if not (math.isfinite(args.video_fps) and 0 < args.video_fps <= 100):
         raise UsageError(f"--video-fps must be in (0, 100], got {args.video_fps}")
+    if args.rosbag is not None and not args.rosbag.endswith(".bag"):
+        raise UsageError(f"--rosbag must name a .bag file, got {args.rosbag!r}")
     scenario = _scenario(args)
     from auranav.scenario.plot_output import PlotOutput
     from auranav.scenario.recorder import Recorder, RecordingOutput, open_output
@@ -165,6 +173,7 @@ def run(args: argparse.Namespace) -> int:
     tracking = TrackingLog(staging / "tracking.csv") if staging is not None else None
     video = None
     recorder: Recorder | None = None
+    bag: Any = None
     try:
         fleet = FleetRun(scenario, tracking_log=tracking)
         outputs: list[RecordingOutput] = []
@@ -176,6 +185,11 @@ def run(args: argparse.Namespace) -> int:
             outputs.append(PlotOutput(args.plots))
         if outputs:
             recorder = fleet.recorder(outputs)
+        if args.rosbag is not None:
+            from auranav.ros.rosbag_output import RosbagOutput, record_fleet_run
+
+            bag = RosbagOutput(args.rosbag)
+            record_fleet_run(fleet, bag)
         if video_path is not None:
             world = scenario.world
             video = RunVideo(
@@ -194,6 +208,8 @@ def run(args: argparse.Namespace) -> int:
             video.close()
         if recorder is not None:
             recorder.close()
+        if bag is not None:
+            bag.close()
         if tracking is not None and staging is not None and log_dir is not None:
             tracking.close()
             events = {"collisions": summary.events, "orders": summary.to_json()["orders"]}
@@ -205,6 +221,8 @@ def run(args: argparse.Namespace) -> int:
             video.discard()
         if recorder is not None:
             recorder.discard()
+        if bag is not None:
+            bag.discard()
         if tracking is not None:
             tracking.discard()
         raise
@@ -224,4 +242,6 @@ def run(args: argparse.Namespace) -> int:
             print(f"wrote {args.record}")
         if args.plots:
             print(f"wrote the plots to {args.plots}")
+        if bag is not None:
+            print(f"wrote {args.rosbag} ({bag.messages} messages)")
     return 0 if summary.all_succeeded else 1

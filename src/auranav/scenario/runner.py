@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from auranav.errors import InputError
 from auranav.planning.config import PlanningConfig, TrafficConfig
 from auranav.planning.messages import OrderReport, OrderStatus
 from auranav.planning.mission_planner import MissionPlanner, order_leg_keys
@@ -55,7 +56,7 @@ from auranav.types import Points
 from auranav.viz.video import RunVideo
 from auranav.world.leg_fields import LegFieldCache
 from auranav.world.leg_key import LegKey
-from auranav.world.route_graph import build_route_graph, concatenate
+from auranav.world.route_graph import RouteGraph, build_route_graph, concatenate
 from auranav.world.routes import leg_polyline
 
 _log = logging.getLogger(__name__)
@@ -91,6 +92,12 @@ class FleetRun:
         scenario's time limit.
     traffic : TrafficConfig or None
         Traffic manager settings (default :class:`TrafficConfig`).
+    graph : RouteGraph or None
+        The route graph of the scenario's world, already built (runs of one world share it:
+        building it takes seconds); None builds it.
+    fields : LegFieldCache or None
+        A leg-field cache of that graph to share between runs (legs stay resident); None
+        makes one.
     """
 
     def __init__(
@@ -100,6 +107,8 @@ class FleetRun:
         tracking_log: TrackingLog | None = None,
         planning: PlanningConfig | None = None,
         traffic: TrafficConfig | None = None,
+        graph: RouteGraph | None = None,
+        fields: LegFieldCache | None = None,
     ) -> None:
         self.scenario = scenario
         world = scenario.world
@@ -113,9 +122,16 @@ class FleetRun:
             tracking_log=tracking_log,
         )
         bus, executor = self.rig.bus, self.rig.executor
-        self.graph = build_route_graph(world)
+        if graph is not None and graph.world is not world:
+            raise InputError(
+                f"scenario {scenario.name!r}: the route graph given is of world "
+                f"{graph.world.name!r}, not of the scenario's world {world.name!r}"
+            )
+        if fields is not None and graph is not None and fields.graph is not graph:
+            raise InputError("the leg-field cache given belongs to another route graph")
+        self.graph = graph if graph is not None else build_route_graph(world)
         self.topology = WorldTopology(self.graph)
-        self.fields = LegFieldCache(self.graph)
+        self.fields = fields if fields is not None else LegFieldCache(self.graph)
         self._served: dict[str, LegFields] = {}
         self._polylines: dict[str, Points] = {}
         self.field_server = FieldServer(self._leg_fields)
@@ -510,10 +526,12 @@ class FleetRun:
         return self.finish(timing.wall_time_s)
 
     def finish(self, wall_time_s: float) -> RunSummary:
-        """End the run now: fail the scenario orders still open, close the legs, measure.
+        """End the run where the clock stands and measure it.
 
-        :meth:`run` calls this; a caller that drives :attr:`rig`'s executor itself (the live
-        view) calls :meth:`submit_orders` first and this at the end.
+        Orders still queued or running fail (with the time-limit reason at the time limit,
+        else "run stopped at T s"); the leg being driven is closed. :meth:`run` calls this; a
+        caller that steps :attr:`rig`'s executor itself (the gymnasium environments, the live
+        view) calls :meth:`submit_orders` first and this once at the end.
 
         Parameters
         ----------
