@@ -18,8 +18,8 @@ Modes:
 
 Runs are shared between benchmarks: when ``AURANAV_BENCH_RUNS`` names a folder
 (``bench/run_all.py`` sets one per ``make bench``), each result is stored there under a key
-of (checkout folder, its commit, the spec) and a second request for it is answered from the
-file, so the full-stack table and the fleet table can use the same runs.
+of (checkout folder, the state of its ``src`` tree, the spec) and a second request for it is
+answered from the file, so the full-stack table and the fleet table can use the same runs.
 
 Usage::
 
@@ -233,7 +233,14 @@ class RunSpec:
 
 @dataclass(frozen=True)
 class OrderOutcome:
-    """One order of a run: robot, target, status, mean and max cross-track error (mm)."""
+    """One order of a run: robot, target, status, cross-track errors (mm), duration (s).
+
+    ``mean_xte_mm`` and ``max_xte_mm`` are the run's own figures, against the centre line of
+    each leg (the route graph's smoothed polyline, from which the leg fields are made);
+    ``drawn_xte_mm`` is the mean against the track as drawn (every stroke of the world's vector
+    layout, the geometry the map is rendered from, independent of the route graph), over the
+    moving samples of the order's time span, time-weighted; None without a layout.
+    """
 
     robot: str
     to: str
@@ -241,6 +248,7 @@ class OrderOutcome:
     mean_xte_mm: float | None
     max_xte_mm: float | None
     duration_s: float | None
+    drawn_xte_mm: float | None = None
 
 
 @dataclass(frozen=True)
@@ -321,6 +329,61 @@ class RunResult:
         return cls(**values)
 
 
+def run_script(
+    checkout: Checkout,
+    script: str | os.PathLike[str],
+    args: list[str],
+    *,
+    timeout_s: float = 3600.0,
+) -> dict[str, Any]:
+    """Run a benchmark script of this repository with ``checkout``'s auranav; return its result.
+
+    The script runs under the checkout's interpreter with the checkout's ``src`` first on the
+    path, and must print its result as one line ``RESULT <json>``.
+
+    Parameters
+    ----------
+    checkout : Checkout
+        Whose auranav the script imports.
+    script : str or PathLike
+        The script (usually a ``bench/bench_*.py`` with a worker option).
+    args : list of str
+        Its arguments.
+    timeout_s : float
+        Wall-clock limit, seconds.
+
+    Returns
+    -------
+    dict
+        The parsed JSON.
+
+    Raises
+    ------
+    BenchSetupError
+        The script failed or printed no result (its last stderr line is in the message).
+    """
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(checkout.root / "src")
+    env.setdefault("PYTHONHASHSEED", "0")
+    command = [str(checkout.python), str(script), *args]
+    try:
+        done = subprocess.run(
+            command, capture_output=True, text=True, cwd=checkout.root, env=env, timeout=timeout_s
+        )
+    except subprocess.TimeoutExpired:
+        raise BenchSetupError(
+            f"{' '.join(command[1:])} in {checkout.root}: no result within {timeout_s:g} s"
+        ) from None
+    lines = [line for line in done.stdout.splitlines() if line.startswith(RESULT_PREFIX)]
+    if done.returncode != 0 or not lines:
+        tail = (done.stderr.strip().splitlines() or ["(no output)"])[-1]
+        raise BenchSetupError(
+            f"{' '.join(command[1:])} in {checkout.root} failed (exit {done.returncode}): {tail}"
+        )
+    result: dict[str, Any] = json.loads(lines[-1][len(RESULT_PREFIX) :])
+    return result
+
+
 def run_scenario(spec: RunSpec, checkout: Checkout, *, timeout_s: float = 7200.0) -> RunResult:
     """Run ``spec`` in a child process of ``checkout`` (or answer it from the shared runs).
 
@@ -346,29 +409,7 @@ def run_scenario(spec: RunSpec, checkout: Checkout, *, timeout_s: float = 7200.0
     stored = _stored_path(spec, checkout, commit)
     if stored is not None and stored.is_file():
         return RunResult.from_json(json.loads(stored.read_text(encoding="utf-8")))
-    env = dict(os.environ)
-    env["PYTHONPATH"] = str(checkout.root / "src")
-    env.setdefault("PYTHONHASHSEED", "0")
-    try:
-        done = subprocess.run(
-            [str(checkout.python), str(HERE), json.dumps(asdict(spec))],
-            capture_output=True,
-            text=True,
-            cwd=checkout.root,
-            env=env,
-            timeout=timeout_s,
-        )
-    except subprocess.TimeoutExpired:
-        raise BenchSetupError(
-            f"{spec.describe()} in {checkout.root}: no result within {timeout_s:g} s"
-        ) from None
-    lines = [line for line in done.stdout.splitlines() if line.startswith(RESULT_PREFIX)]
-    if done.returncode != 0 or not lines:
-        tail = (done.stderr.strip().splitlines() or ["(no output)"])[-1]
-        raise BenchSetupError(
-            f"{spec.describe()} in {checkout.root} failed (exit {done.returncode}): {tail}"
-        )
-    data = json.loads(lines[-1][len(RESULT_PREFIX) :])
+    data = run_script(checkout, HERE, [json.dumps(asdict(spec))], timeout_s=timeout_s)
     data.update(checkout=checkout.label, commit=commit)
     result = RunResult.from_json(data)
     if stored is not None:
@@ -379,11 +420,32 @@ def run_scenario(spec: RunSpec, checkout: Checkout, *, timeout_s: float = 7200.0
     return result
 
 
+def _source_state(root: Path) -> str:
+    """Return the git tree id of ``src`` plus a hash of its uncommitted changes (the run key)."""
+    try:
+        tree = subprocess.run(
+            ["git", "-C", str(root), "rev-parse", "HEAD:src"],
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout.strip()
+        diff = subprocess.run(
+            ["git", "-C", str(root), "diff", "HEAD", "--", "src"],
+            capture_output=True,
+            check=True,
+        ).stdout
+    except (OSError, subprocess.CalledProcessError):
+        return root.name
+    return f"{tree}+{hashlib.sha256(diff).hexdigest()[:12]}" if diff else tree
+
+
 def _stored_path(spec: RunSpec, checkout: Checkout, commit: str) -> Path | None:
     folder = os.environ.get(RUNS_ENV)
     if not folder:
         return None
-    key = json.dumps([str(checkout.root), commit, asdict(spec)], sort_keys=True)
+    key = json.dumps(
+        [str(checkout.root), _source_state(checkout.root), asdict(spec)], sort_keys=True
+    )
     return Path(folder) / f"{hashlib.sha256(key.encode()).hexdigest()[:24]}.json"
 
 
@@ -457,6 +519,7 @@ def _child(spec: RunSpec) -> dict[str, Any]:
             wall, cpu = time.perf_counter() - start, time.process_time() - start_cpu
             log.close()
             data = path.read_bytes()
+            drawn = _drawn_track_xte_mm(fleet, scenario.world, summary.orders)
         out.update(
             sim_time_s=summary.sim_time_s,
             wall_s=wall,
@@ -479,12 +542,51 @@ def _child(spec: RunSpec) -> dict[str, Any]:
                         finite(o.mean_xte_mm),
                         finite(o.max_xte_mm),
                         finite(o.end_s - o.start_s),
+                        along,
                     )
                 )
-                for o in summary.orders
+                for o, along in zip(summary.orders, drawn, strict=True)
             ],
         )
     out["peak_rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    return out
+
+
+def _drawn_track_xte_mm(fleet: Any, world: Any, orders: Any) -> list[float | None]:
+    """Mean distance of each order's moving samples to the drawn strokes, mm (None: no layout)."""
+    import math
+
+    import numpy as np
+    from scipy.spatial import cKDTree
+
+    from auranav.scenario.metrics import MOVING_SPEED_MPS
+    from auranav.world.layout import Crossbar
+
+    layout = getattr(world, "layout", None)
+    if layout is None:
+        return [None] * len(orders)
+    strokes = [e.sample(0.0005) for e in layout.elements if not isinstance(e, Crossbar)]
+    tree = cKDTree(np.concatenate(strokes))
+    tracks = {t.robot: t for t in fleet.rig.tracks()}
+    out: list[float | None] = []
+    for order in orders:
+        track = tracks.get(order.robot)
+        if track is None or not (math.isfinite(order.start_s) and math.isfinite(order.end_s)):
+            out.append(None)
+            continue
+        weight = track.weights_s()
+        moving = (
+            (track.time_s >= order.start_s)
+            & (track.time_s < order.end_s)
+            & (track.speeds_mps() >= MOVING_SPEED_MPS)
+            & (weight > 0)
+        )
+        if not moving.any():
+            out.append(None)
+            continue
+        distance, _ = tree.query(track.xy[moving])
+        w = weight[moving]
+        out.append(float((distance * w).sum() / w.sum() * 1000.0))
     return out
 
 
