@@ -72,9 +72,12 @@ class PlanState(Message):
         Last event or failure reason, for humans.
     stamp_s : float
         Bus time of the change, in seconds.
+    leg_key : str
+        ``str(LegKey)`` of the current leg ("" without one), so a viewer can draw it.
     """
 
     TYPE_NAME: ClassVar[str] = "planning.PlanState"
+    VERSION: ClassVar[int] = 2
     robot: str
     state: str
     leg_index: int
@@ -86,6 +89,7 @@ class PlanState(Message):
     hold: str
     detail: str
     stamp_s: float
+    leg_key: str = ""
 
 
 @dataclass(frozen=True, slots=True)
@@ -172,6 +176,25 @@ class OrderReport(Message):
         if self.started_s < 0 or self.ended_s < 0:
             return -1.0
         return self.ended_s - self.started_s
+
+
+def order_line(report: OrderReport) -> str:
+    """Return an order's status as the one line ``auranav order`` and the web view show.
+
+    Parameters
+    ----------
+    report : OrderReport
+        The report.
+
+    Returns
+    -------
+    str
+        E.g. ``"order 3 amiro1 -> Stock 9: failed: unknown station 'Stock 9'; stations: ..."``.
+    """
+    reason = f": {report.reason}" if report.reason else ""
+    return (
+        f"order {report.order_id} {report.robot} -> {report.station}: {report.status.value}{reason}"
+    )
 
 
 @dataclass(frozen=True, slots=True)
