@@ -24,6 +24,8 @@ COMMAND_MODULES: tuple[str, ...] = (
     "auranav.commands.launch",
     "auranav.commands.order",
     "auranav.commands.status",
+    "auranav.commands.record",
+    "auranav.commands.view",
     "auranav.commands.ros",
     "auranav.commands.tune",
 )

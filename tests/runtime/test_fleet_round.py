@@ -1,6 +1,6 @@
 """A fleet of 3 robots completes a round of orders across processes; planner kill -9 and restart.
 
-``auranav launch`` starts the simulator (at 2x real time on the wall clock), the planner and
+``auranav launch`` starts the simulator (at real time on the wall clock), the planner and
 one schema controller per robot, each its own process, on a random loopback port. The three
 robots start on Stock 1, Testing and Assembly 1 and each drives to the next station
 counter-clockwise (Stock 2, Assembly 1 once amiro3 has left it, Assembly 2): about 40 s of
@@ -18,16 +18,22 @@ import time
 from collections.abc import Iterator
 
 import pytest
-from fleet_harness import Fleet, fleet_client, restart_planner, running_fleet
+from fleet_harness import (
+    FLEET_TEST_TIMEOUT_S,
+    Fleet,
+    fleet_client,
+    restart_planner,
+    running_fleet,
+)
 
 from auranav.planning.messages import OrderReport, OrderStatus
 from auranav.runtime.client import FleetClient
 
-pytestmark = pytest.mark.slow  # whole fleet runs: deselect with -m 'not slow'
+pytestmark = [pytest.mark.slow, pytest.mark.timeout(FLEET_TEST_TIMEOUT_S)]
 
 LAUNCH = """
 scenario: {scenario}
-speed: 2.0
+speed: 1.0
 data_dir: data
 grace_s: 10
 nice: -5
@@ -40,8 +46,10 @@ nodes:
 """
 ROUND = {"amiro2": "Assembly 1", "amiro3": "Assembly 2", "amiro1": "Stock 2"}
 """Each robot's order, in the order they are submitted (amiro1's by ``auranav order``)."""
-ROUND_WALL_S = 60.0
-"""Longest wall time for the round (about 40 simulated seconds at 2x: 20 s)."""
+ROUND_WALL_S = 300.0
+"""Longest wall time for the round (about 40 s on an idle machine). Real time, not faster: at 2x
+the round's processes need twice the CPU, and with every process of several such fleets at the
+same high priority on 2 cores a sensor topic once went 3 s (6 s of bus time) without a message."""
 
 
 @pytest.fixture(scope="module")
@@ -65,12 +73,11 @@ def _wait_all_ended(client: FleetClient, count: int, timeout_s: float) -> list[O
         client.executor.run_for(0.5)
 
 
-@pytest.mark.timeout(150)
 def test_a_fleet_of_3_completes_a_round_of_orders(fleet: Fleet, client: FleetClient) -> None:
     for robot, station in list(ROUND.items())[:2]:
         assert client.submit(robot, station).status is not OrderStatus.FAILED
     follower = fleet.client_process("order", "order", "amiro1", ROUND["amiro1"])
-    follower.wait_for_line(r"^order 3 amiro1 -> Stock 2: running", 30)
+    follower.wait_for_line(r"^order 3 amiro1 -> Stock 2: running", 120)
     follower.kill()  # the client disconnects mid-order, without a goodbye
     assert client.status(3).status is OrderStatus.RUNNING
     orders = _wait_all_ended(client, 3, ROUND_WALL_S)
@@ -82,7 +89,7 @@ def test_a_fleet_of_3_completes_a_round_of_orders(fleet: Fleet, client: FleetCli
             f"{order.ended_s - order.started_s:.1f} s of bus time"
         )
     status = fleet.client_process("status", "status")
-    assert status.wait(timeout_s=30) == 0, status.output
+    assert status.wait(timeout_s=120) == 0, status.output
     text = "\n".join(status.output)
     assert re.search(r"fleet: .*mission_planner", text) and "simulator" in text, text
     for robot in ROUND:
@@ -92,7 +99,6 @@ def test_a_fleet_of_3_completes_a_round_of_orders(fleet: Fleet, client: FleetCli
         assert f"{index:>3} {robot} -> {station}: succeeded" in text, text
 
 
-@pytest.mark.timeout(150)
 def test_planner_kill_9_and_restart_no_order_lost_or_run_twice(
     fleet: Fleet, client: FleetClient
 ) -> None:
@@ -101,12 +107,61 @@ def test_planner_kill_9_and_restart_no_order_lost_or_run_twice(
     restart_planner(fleet, client)
     after = client.orders()
     assert after == before  # every field: none lost, none new, none started again
-    follower = fleet.client_process("order", "order", "amiro1", "Testing", "--timeout", "60")
-    follower.wait_for_line(r"^order 4 amiro1 -> Testing: (succeeded|failed)", 90)
-    assert follower.wait(timeout_s=10) == 0, follower.output
+    follower = fleet.client_process("order", "order", "amiro1", "Testing", "--timeout", "300")
+    follower.wait_for_line(r"^order 4 amiro1 -> Testing: (succeeded|failed)", 300)
+    assert follower.wait(timeout_s=60) == 0, follower.output
     seen = [line.split(": ")[1] for line in follower.output if line.startswith("order 4 ")]
     # every change it polled, in order (a poll can miss the short queued phase)
     assert seen in (["queued", "running", "succeeded"], ["running", "succeeded"]), seen
     final = client.orders()
     assert final[:3] == before and len(final) == 4
     assert final[3].status is OrderStatus.SUCCEEDED
+
+
+def _plan_hold(client: FleetClient, robot: str) -> str:
+    states = client.plan_states([robot], wait_s=2.0)
+    return states[robot].hold if robot in states else ""
+
+
+def _wait_for(client: FleetClient, check, timeout_s: float) -> bool:  # type: ignore[no-untyped-def]
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if check():
+            return True
+        client.executor.run_for(0.5)
+    return False
+
+
+def test_planner_restart_while_one_robot_holds_a_spur_and_another_waits_for_it(
+    fleet: Fleet, client: FleetClient
+) -> None:
+    # amiro3 (on Assembly 2) drives into the two-way spur of Stock 2 and stays there (it holds
+    # the spur); amiro2 (on Assembly 1) follows it and waits at the spur's descent fork
+    first = client.submit("amiro3", "Stock 2")
+    assert _wait_for(client, lambda: client.status(first.order_id).status.terminal, ROUND_WALL_S), (
+        client.status(first.order_id)
+    )
+    assert client.status(first.order_id).status is OrderStatus.SUCCEEDED
+    waiting = client.submit("amiro2", "Stock 2")
+    assert _wait_for(client, lambda: "amiro3" in _plan_hold(client, "amiro2"), ROUND_WALL_S), (
+        client.status(waiting.order_id),
+        _plan_hold(client, "amiro2"),
+    )
+    restart_planner(fleet, client)
+    log = fleet.log("planner")
+    assert "amiro3 stands in the spur of Stock 2: reservation held again" in log, log[-3000:]
+    assert f"order {waiting.order_id} amiro2 -> Stock 2: resumed" in log
+    # the resumed amiro2 asks for the spur again and is held: amiro3 is still in it
+    assert _wait_for(client, lambda: "amiro3" in _plan_hold(client, "amiro2"), 120), (
+        client.status(waiting.order_id),
+        _plan_hold(client, "amiro2"),
+    )
+    assert client.status(waiting.order_id).status is OrderStatus.RUNNING
+    leaving = client.submit("amiro3", "Stock 1")  # amiro3 leaves: the spur is free again
+    ids = [waiting.order_id, leaving.order_id]
+    assert _wait_for(
+        client, lambda: all(client.status(i).status.terminal for i in ids), ROUND_WALL_S
+    )
+    for order_id in ids:
+        report = client.status(order_id)
+        assert report.status is OrderStatus.SUCCEEDED, report

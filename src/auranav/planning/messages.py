@@ -25,11 +25,13 @@ class OrderStatus(enum.Enum):
     """The robot stands on the target station."""
     FAILED = "failed"
     """Ended without reaching the station; ``reason`` says why."""
+    CANCELLED = "cancelled"
+    """Cancelled by a client (``/mission/cancel``); a running robot stopped where it stood."""
 
     @property
     def terminal(self) -> bool:
         """Whether the order has ended."""
-        return self in (OrderStatus.SUCCEEDED, OrderStatus.FAILED)
+        return self in (OrderStatus.SUCCEEDED, OrderStatus.FAILED, OrderStatus.CANCELLED)
 
 
 class PermitKind(enum.Enum):
@@ -70,9 +72,12 @@ class PlanState(Message):
         Last event or failure reason, for humans.
     stamp_s : float
         Bus time of the change, in seconds.
+    leg_key : str
+        ``str(LegKey)`` of the current leg ("" without one), so a viewer can draw it.
     """
 
     TYPE_NAME: ClassVar[str] = "planning.PlanState"
+    VERSION: ClassVar[int] = 2
     robot: str
     state: str
     leg_index: int
@@ -84,6 +89,7 @@ class PlanState(Message):
     hold: str
     detail: str
     stamp_s: float
+    leg_key: str = ""
 
 
 @dataclass(frozen=True, slots=True)
@@ -115,6 +121,23 @@ class OrderQuery(Message):
 
 
 @dataclass(frozen=True, slots=True)
+class CancelOrder(Message):
+    """Request of the mission planner's ``cancel`` service.
+
+    Parameters
+    ----------
+    order_id : int
+        The order to cancel.
+    reason : str
+        Why, for the report ("" for a plain cancel).
+    """
+
+    TYPE_NAME: ClassVar[str] = "planning.CancelOrder"
+    order_id: int
+    reason: str = ""
+
+
+@dataclass(frozen=True, slots=True)
 class OrderReport(Message):
     """Status of one transport order (reply of ``submit`` and ``status``).
 
@@ -129,7 +152,7 @@ class OrderReport(Message):
     target_tag : int
         The station's tag (``-1`` if the station is unknown).
     status : OrderStatus
-        Queued, running, succeeded or failed.
+        Queued, running, succeeded, failed or cancelled.
     reason : str
         Why it failed ("" otherwise).
     submitted_s, started_s, ended_s : float
@@ -153,6 +176,25 @@ class OrderReport(Message):
         if self.started_s < 0 or self.ended_s < 0:
             return -1.0
         return self.ended_s - self.started_s
+
+
+def order_line(report: OrderReport) -> str:
+    """Return an order's status as the one line ``auranav order`` and the web view show.
+
+    Parameters
+    ----------
+    report : OrderReport
+        The report.
+
+    Returns
+    -------
+    str
+        E.g. ``"order 3 amiro1 -> Stock 9: failed: unknown station 'Stock 9'; stations: ..."``.
+    """
+    reason = f": {report.reason}" if report.reason else ""
+    return (
+        f"order {report.order_id} {report.robot} -> {report.station}: {report.status.value}{reason}"
+    )
 
 
 @dataclass(frozen=True, slots=True)
@@ -203,6 +245,7 @@ PLANNING_MESSAGE_TYPES: tuple[type[Message], ...] = (
     PlanState,
     SubmitOrder,
     OrderQuery,
+    CancelOrder,
     OrderReport,
     PermitRequest,
     PermitAnswer,
@@ -213,6 +256,8 @@ MISSION_SUBMIT = "/mission/submit"
 """Service: SubmitOrder -> OrderReport (the new order, QUEUED, or FAILED if unknown)."""
 MISSION_STATUS = "/mission/status"
 """Service: OrderQuery -> OrderReport."""
+MISSION_CANCEL = "/mission/cancel"
+"""Service: CancelOrder -> OrderReport (CANCELLED, or the report of an order that had ended)."""
 TRAFFIC_PERMIT = "/traffic/permit"
 """Service: PermitRequest -> PermitAnswer."""
 TRAFFIC_SENDER = "traffic"

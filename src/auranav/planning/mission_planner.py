@@ -3,12 +3,15 @@
 Orders ``robot -> station`` queue per robot and run one at a time on the robot's plan
 sequencer. Every order ends: it succeeds when the robot stands on the station, fails with the
 plan sequencer's reason when the plan gave up, fails at once when it cannot be planned (unknown
-robot or station, no route), and fails when its time limit passes (the plan is aborted). The
+robot or station, no route), fails when its time limit passes (the plan is aborted), or is
+cancelled (:meth:`MissionPlanner.cancel`: a queued order leaves the queue, a running one's plan
+is aborted, so the robot stops where it stands, and its next order starts from there). The
 planner never waits on anything: :meth:`MissionPlanner.tick` checks limits and starts queued
 orders on the bus's clock.
 
 On the bus (so a client in another process can use it): ``/mission/submit``
-(SubmitOrder -> OrderReport) and ``/mission/status`` (OrderQuery -> OrderReport).
+(SubmitOrder -> OrderReport), ``/mission/status`` (OrderQuery -> OrderReport) and
+``/mission/cancel`` (CancelOrder -> OrderReport).
 """
 
 from __future__ import annotations
@@ -16,9 +19,9 @@ from __future__ import annotations
 import logging
 import math
 from collections import deque
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 from auranav.bus.bus import Bus
 from auranav.bus.clock import Clock
@@ -26,15 +29,18 @@ from auranav.bus.executor import Executor, Job
 from auranav.errors import InputError
 from auranav.planning.config import PlanningConfig
 from auranav.planning.messages import (
+    MISSION_CANCEL,
     MISSION_STATUS,
     MISSION_SUBMIT,
+    CancelOrder,
     OrderQuery,
     OrderReport,
     OrderStatus,
+    PlanState,
     SubmitOrder,
 )
-from auranav.planning.path_sequencer import PathSequencer, PlanningError
-from auranav.planning.plan_sequencer import PlanOutcome, PlanSequencer
+from auranav.planning.path_sequencer import PathSequencer, Plan, PlanningError
+from auranav.planning.plan_sequencer import FinishedCallback, PlanOutcome
 
 if TYPE_CHECKING:
     from auranav.bus.services import ServiceServer
@@ -78,9 +84,38 @@ def order_leg_keys(
     return keys
 
 
+class PlanDriver(Protocol):
+    """What the mission planner uses of a robot's plan sequencer.
+
+    A :class:`~auranav.planning.plan_sequencer.PlanSequencer` in the same process, or a handle
+    on one in another process (:class:`auranav.runtime.remote_sequencer.RemoteSequencer`).
+    """
+
+    @property
+    def robot(self) -> str:
+        """Robot name."""
+
+    @property
+    def state(self) -> str:
+        """Id of the current state of the plan machine."""
+
+    @property
+    def hold(self) -> str:
+        """Why the robot waits on purpose ("" while it may drive)."""
+
+    def plan_state(self) -> PlanState:
+        """Return the current plan state."""
+
+    def start(self, plan: Plan, on_finished: FinishedCallback | None = None) -> None:
+        """Drive ``plan``; call ``on_finished`` once with the outcome."""
+
+    def abort(self, reason: str) -> None:
+        """End the running plan (harmless when none runs)."""
+
+
 @dataclass
 class _Robot:
-    sequencer: PlanSequencer
+    sequencer: PlanDriver
     location_tag: int | None
     queue: deque[int]
     running: int | None = None
@@ -108,16 +143,21 @@ class MissionPlanner:
         self._limits_s: dict[int, float] = {}
         self.on_report: list[Any] = []
         """Callables ``f(report)`` called at every status change (e.g. a log or a metric)."""
+        self.locate: Callable[[str], int | None] | None = None
+        """``locate(robot)``: where the robot stands now (a station or start-mark tag; None if
+        not known), asked before each order starts; a distributed planner locates robots by
+        their live poses. None (default): each order starts where the last one left the robot
+        (the last waypoint it passed)."""
 
     # --- robots ---------------------------------------------------------------------------------
 
-    def add_robot(self, sequencer: PlanSequencer, location: str | int | None) -> None:
+    def add_robot(self, sequencer: PlanDriver, location: str | int | None) -> None:
         """Put a robot under the planner's command.
 
         Parameters
         ----------
-        sequencer : PlanSequencer
-            The robot's plan sequencer (attached to its bus).
+        sequencer : PlanDriver
+            The robot's plan sequencer (attached to its bus), or a handle on a remote one.
         location : str, int or None
             The station it stands on (name or tag), or the tag of the last waypoint it passed;
             None if unknown (its orders then fail with that reason).
@@ -152,6 +192,34 @@ class MissionPlanner:
         int or None
         """
         return self._robots[robot].location_tag
+
+    def running(self, robot: str) -> int | None:
+        """Return the id of ``robot``'s running order (None if it runs none).
+
+        Parameters
+        ----------
+        robot : str
+            Robot name.
+
+        Returns
+        -------
+        int or None
+        """
+        return self._robots[robot].running
+
+    def sequencer(self, robot: str) -> PlanDriver:
+        """Return ``robot``'s plan sequencer.
+
+        Parameters
+        ----------
+        robot : str
+            Robot name.
+
+        Returns
+        -------
+        PlanDriver
+        """
+        return self._robots[robot].sequencer
 
     def relocate(self, robot: str, tag: int) -> None:
         """Set where ``robot`` stands (a start mark at its live pose, say) while it is idle.
@@ -261,6 +329,60 @@ class MissionPlanner:
             raise InputError(f"unknown order {order_id}; orders 1..{len(self._orders)} exist")
         return report
 
+    def cancel(self, order_id: int, reason: str = "") -> OrderReport:
+        """Cancel order ``order_id``: out of the queue, or its plan aborted (the robot stops).
+
+        Parameters
+        ----------
+        order_id : int
+            From :meth:`submit`.
+        reason : str
+            Why (the report's reason; "" for a plain cancel).
+
+        Returns
+        -------
+        OrderReport
+            CANCELLED; an order that had already ended is returned unchanged.
+
+        Raises
+        ------
+        InputError
+            Unknown order id.
+        """
+        return self._end_from_outside(order_id, OrderStatus.CANCELLED, reason)
+
+    def fail(self, order_id: int, reason: str) -> OrderReport:
+        """Fail order ``order_id`` with ``reason`` (e.g. its robot's link is lost for too long).
+
+        As :meth:`cancel`, but the order ends FAILED: a queued order leaves the queue, a running
+        one's plan is aborted.
+
+        Parameters
+        ----------
+        order_id : int
+            From :meth:`submit`.
+        reason : str
+            Why.
+
+        Returns
+        -------
+        OrderReport
+            FAILED; an order that had already ended is returned unchanged.
+        """
+        return self._end_from_outside(order_id, OrderStatus.FAILED, reason)
+
+    def _end_from_outside(self, order_id: int, status: OrderStatus, reason: str) -> OrderReport:
+        report = self.status(order_id)
+        if report.status.terminal:
+            return report
+        entry = self._robots[report.robot]
+        if entry.running == order_id:
+            self._stop(entry, order_id, status, reason)
+        else:
+            entry.queue.remove(order_id)
+            self._end(order_id, status, reason)
+        return self._orders[order_id]
+
     @property
     def orders(self) -> tuple[OrderReport, ...]:
         """Every order's report, in submission order."""
@@ -290,8 +412,7 @@ class MissionPlanner:
                     hold = sequencer.hold or ("queue" if sequencer.plan_state().hold else "")
                     waiting = f", holding: {hold}" if hold else ""
                     reason = f"time limit of {limit:g} s exceeded in {sequencer.state}{waiting}"
-                    self._finish(entry, order_id, OrderStatus.FAILED, reason)
-                    sequencer.abort(reason)
+                    self._stop(entry, order_id, OrderStatus.FAILED, reason)
             if entry.running is None and entry.queue:
                 self._start(entry, entry.queue.popleft())
 
@@ -313,6 +434,10 @@ class MissionPlanner:
 
     def _start(self, entry: _Robot, order_id: int) -> None:
         report = self._orders[order_id]
+        if self.locate is not None:
+            found = self.locate(report.robot)
+            if found is not None:
+                entry.location_tag = found
         if entry.location_tag is None:
             self._end(order_id, OrderStatus.FAILED, f"position of {report.robot} is unknown")
             return
@@ -334,9 +459,20 @@ class MissionPlanner:
         elif not outcome.success:
             pass  # never left the start: still there
         if entry.running != order_id:
-            return  # already ended (time limit)
+            return  # already ended (time limit, cancel)
         status = OrderStatus.SUCCEEDED if outcome.success else OrderStatus.FAILED
         self._finish(entry, order_id, status, outcome.reason)
+
+    def _stop(self, entry: _Robot, order_id: int, status: OrderStatus, reason: str) -> None:
+        """End a running order from outside its plan: abort the plan, then report.
+
+        The plan's outcome (the last waypoint passed, so where the robot's next order starts)
+        arrives during the abort, before the report, so a listener that stores the robot's
+        location with the report stores the new one.
+        """
+        entry.running = None
+        entry.sequencer.abort(reason or status.value)
+        self._end(order_id, status, reason)
 
     def _finish(self, entry: _Robot, order_id: int, status: OrderStatus, reason: str) -> None:
         entry.running = None
@@ -347,7 +483,7 @@ class MissionPlanner:
             self._orders[order_id], status=status, reason=reason, ended_s=self.clock.now_s()
         )
         self._orders[order_id] = report
-        level = logging.INFO if status is OrderStatus.SUCCEEDED else logging.WARNING
+        level = logging.WARNING if status is OrderStatus.FAILED else logging.INFO
         _log.log(
             level,
             "order %d %s -> %s: %s %s",
@@ -366,7 +502,7 @@ class MissionPlanner:
 
 
 def serve_mission_planner(bus: Bus, planner: MissionPlanner) -> list[ServiceServer[Any, Any]]:
-    """Serve ``/mission/submit`` and ``/mission/status`` on ``bus``.
+    """Serve ``/mission/submit``, ``/mission/status`` and ``/mission/cancel`` on ``bus``.
 
     Parameters
     ----------
@@ -378,7 +514,7 @@ def serve_mission_planner(bus: Bus, planner: MissionPlanner) -> list[ServiceServ
     Returns
     -------
     list of ServiceServer
-        The two servers (``close()`` them to stop).
+        The three servers (``close()`` them to stop).
     """
     return [
         bus.serve(
@@ -388,4 +524,10 @@ def serve_mission_planner(bus: Bus, planner: MissionPlanner) -> list[ServiceServ
             lambda q: planner.submit(q.robot, q.station, q.time_limit_s or None),
         ),
         bus.serve(MISSION_STATUS, OrderQuery, OrderReport, lambda q: planner.status(q.order_id)),
+        bus.serve(
+            MISSION_CANCEL,
+            CancelOrder,
+            OrderReport,
+            lambda q: planner.cancel(q.order_id, q.reason),
+        ),
     ]

@@ -9,6 +9,8 @@
     data_dir: data             # the planner's order store
     grace_s: 3                 # SIGTERM -> SIGKILL grace period on shutdown
     nice: -5                   # optional: niceness of the launcher (the hub) and default of nodes
+    outage_limit_s: 10         # optional: a robot's order fails once its schemas are unreachable
+                               # (process or link down) this long; default: no limit
     machines:                  # machine profiles (default: one, 'local', loopback only)
       local: {hub: tcp/127.0.0.1:7477}
       # robotpc: {hub: tcp/0.0.0.0:7477, connect: [tcp/192.168.1.10:7477]}
@@ -16,9 +18,12 @@
       - {kind: sim, nice: -10}                          # the simulator must never starve
       - {kind: planner}
       - {kind: controller, robot: all}                  # one controller per robot
+      - {kind: sequencer, robot: all}                   # optional: plan sequencers of their own
       - {kind: controller, robot: amiro1, schemas: [stay_on_path], machine: local}
 
-``robot: all`` expands to one node per robot of the scenario. ``auranav launch FILE --machine
+``robot: all`` expands to one node per robot of the scenario. With ``sequencer`` nodes (each
+robot's plan sequencer in a process of its own, so a planner crash leaves the robots driving
+their plans) the planner drives them over the bus. ``auranav launch FILE --machine
 NAME`` starts the nodes of one profile on this machine, with its hub (the launcher itself)
 listening on the profile's ``hub`` endpoint and linked to the ``connect`` endpoints (the hubs
 of the other machines).
@@ -52,6 +57,7 @@ _TOP_KEYS = {
     "data_dir",
     "grace_s",
     "nice",
+    "outage_limit_s",
     "machines",
     "nodes",
 }
@@ -193,6 +199,9 @@ def load_launch_file(path: Path) -> LaunchFile:
     if not 0 < grace_s <= 60:
         raise InputError(f"{path}: grace_s must be in (0, 60], got {grace_s!r}")
     nice = _niceness(data.get("nice"), f"{path}: nice")
+    outage = data.get("outage_limit_s", 0.0)
+    if isinstance(outage, bool) or not isinstance(outage, int | float) or not outage >= 0:
+        raise InputError(f"{path}: outage_limit_s must be a number of seconds >= 0, got {outage!r}")
     data_dir = Path(str(data.get("data_dir", "data")))
     if not data_dir.is_absolute():
         data_dir = base / data_dir
@@ -228,7 +237,7 @@ def load_launch_file(path: Path) -> LaunchFile:
         kind = item.get("kind")
         if kind not in NODE_KINDS or kind == "hub":
             raise InputError(
-                f"{where}: kind must be one of sim, controller, planner, got {kind!r} "
+                f"{where}: kind must be one of sim, controller, planner, sequencer, got {kind!r} "
                 "(the launcher is the hub)"
             )
         machine = str(item.get("machine", first))
@@ -257,10 +266,16 @@ def load_launch_file(path: Path) -> LaunchFile:
                     data_dir=data_dir,
                     name=item.get("name") if len(targets) == 1 else None,
                     nice=_niceness(item.get("nice", nice), f"{where}: nice"),
+                    outage_limit_s=float(outage),
                 )
             except InputError as exc:
                 raise InputError(f"{where}: {exc}") from None
             launch.nodes.append((machine, spec))
+    if any(spec.kind == "sequencer" for _, spec in launch.nodes):
+        launch.nodes[:] = [
+            (where, replace(spec, remote_sequencers=True) if spec.kind == "planner" else spec)
+            for where, spec in launch.nodes
+        ]
     names = [spec.node_name for _, spec in launch.nodes]
     duplicate = next((n for n in names if names.count(n) > 1), None)
     if duplicate is not None:

@@ -7,16 +7,18 @@ kind           components (liveliness tokens)
 ``sim``        the simulator and its bus driver on the wall clock (``_fleet/simulator``)
 ``controller`` a robot's schema controller: all five motor schemas, or ``--schemas`` a
                subset, e.g. one schema per process as in the thesis (``R/<schema>`` each)
-``planner``    mission planner (orders in the store of ``--data-dir``), every robot's plan
-               sequencer and schema guard, beacon and traffic manager
-               (``_fleet/mission_planner``, ``R/plan_sequencer``)
+``planner``    mission planner (orders in the store of ``--data-dir``), beacon and traffic
+               manager; every robot's plan sequencer and schema guard too, unless
+               ``--remote-sequencers`` (``_fleet/mission_planner``, ``R/plan_sequencer``)
+``sequencer``  one robot's plan sequencer and schema guard and a beacon replica, driven by
+               the planner over ``/R/drive_plan`` (``R/plan_sequencer``): a planner that
+               dies leaves the robot driving its plan
 =============  =========================================================================
 
 Every process of a fleet loads the same scenario (``--scenario``, ``--robots``, ``--seed``), so
-all agree on the world, the robots and their start poses without any exchange. The plan
-sequencers run in the planner's process because the mission planner drives them by method
-calls (``start(plan, on_finished)``, ``abort``), not over the bus; splitting them off needs an
-action between the two (reported to the planning helper).
+all agree on the world, the robots and their start poses without any exchange. A launch file
+with ``sequencer`` nodes starts its planner with ``--remote-sequencers``
+(:mod:`auranav.runtime.remote_sequencer`).
 """
 
 from __future__ import annotations
@@ -24,18 +26,37 @@ from __future__ import annotations
 import logging
 import math
 from collections.abc import Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from dataclasses import fields as dataclass_fields
+from functools import partial
 from pathlib import Path
 
 import numpy as np
 
+from auranav.bus import topics
+from auranav.bus.bus import Latest
+from auranav.bus.messages import (
+    Feedback,
+    FloorValues,
+    Message,
+    Odometry,
+    Pose2D,
+    PoseFix,
+    RfidReading,
+    RingValues,
+)
 from auranav.bus.zenoh_config import ZenohSettings
 from auranav.bus.zenoh_liveliness import FLEET, AliveEvent, ComponentId
 from auranav.errors import InputError
 from auranav.planning.config import PlanningConfig, TrafficConfig
-from auranav.planning.messages import PlanState, plan_state_topic
-from auranav.planning.mission_planner import MissionPlanner
+from auranav.planning.messages import (
+    TRAFFIC_SENDER,
+    PermitKind,
+    PermitRequest,
+    PlanState,
+    plan_state_topic,
+)
+from auranav.planning.mission_planner import MissionPlanner, PlanDriver
 from auranav.planning.path_sequencer import PathSequencer
 from auranav.planning.plan_sequencer import PlanSequencer
 from auranav.planning.progress import Progress, ProgressMonitor
@@ -46,8 +67,10 @@ from auranav.runtime.node_host import NodeHost
 from auranav.runtime.order_store import OrderStore
 from auranav.runtime.persistent_planner import PersistentMissionPlanner
 from auranav.runtime.processes import check_niceness
+from auranav.runtime.remote_sequencer import PlanServer, RemoteSequencer, plan_action
 from auranav.runtime.schema_guard import GUARD_RATE_HZ, SchemaGuard
 from auranav.scenario.spec import Scenario, load_scenario, with_robot_count
+from auranav.schemas.config import PerceptionConfig
 from auranav.schemas.controller import SchemaController
 from auranav.schemas.ids import SchemaId
 from auranav.services.beacon import Beacon, serve_beacon
@@ -57,10 +80,11 @@ from auranav.sim.simulator import AmiroSim
 from auranav.world.leg_fields import LegFieldCache
 from auranav.world.route_graph import build_route_graph
 from auranav.world.track_parameters import derive_track_parameters
+from auranav.world.world import World
 
 REALTIME_SCENARIO = Path(__file__).parent / "launch" / "realtime.yaml"
 """The default scenario with sensor-age limits for components in separate processes."""
-NODE_KINDS = ("hub", "sim", "controller", "planner")
+NODE_KINDS = ("hub", "sim", "controller", "planner", "sequencer")
 """The kinds ``auranav node`` accepts."""
 MAX_CATCH_UP_S = 0.5
 """Most simulated time the simulator node steps in one tick to catch up with the wall clock."""
@@ -68,8 +92,19 @@ LAG_WARNING_S = 0.25
 """The simulator node warns when it falls this far (simulated seconds) behind the wall clock."""
 PLAN_STATE_REPEAT_HZ = 2.0
 """The planner republishes every robot's plan state this often (for late listeners)."""
-START_ON_STATION_M = 0.02
-"""A robot starting this close to a station tag starts on that station."""
+ON_STATION_M = 0.06
+"""A robot this close to a station tag stands on that station (a robot that arrived stops with
+its wheels on the crossbar, a few centimetres from the tag; RFID reads within 0.10 m)."""
+STEP_RECORD_HZ = 10.0
+"""Rate at which the planner stores the steps of the running orders."""
+REMOTE_SERVICE_TIMEOUT_S = 5.0
+"""Least timeout (bus seconds) of a schema's beacon calls: the beacon runs in the planner's
+process, and a process on a loaded machine may wait seconds for a core (0.5 s in one process;
+a whole fleet stood still for 7 s with load 47 on 2 cores)."""
+REMOTE_ACCEPT_TIMEOUT_S = 10.0
+"""Least time (bus seconds) a plan sequencer gives a schema process to accept a goal."""
+REMOTE_TRAFFIC_TIMEOUT_S = 2.0
+"""Least timeout (bus seconds) of a permit request (unanswered: the robot holds, asks again)."""
 
 _log = logging.getLogger(__name__)
 
@@ -100,6 +135,12 @@ class NodeSpec:
         Node name (default from kind, robot and schemas).
     nice : int or None
         Niceness a launcher starts the process at (None: inherited). Not used by the node.
+    outage_limit_s : float
+        ``planner``: bus seconds a robot's motor schemas may be unreachable (a dead process,
+        a lost link between machines) before its running order fails; 0: no limit (the
+        order's time limit ends it). ``sequencer``: the same, for its robot.
+    remote_sequencers : bool
+        ``planner``: the plan sequencers run as ``sequencer`` nodes (driven over the bus).
     """
 
     kind: str
@@ -112,12 +153,14 @@ class NodeSpec:
     data_dir: Path = Path("data")
     name: str | None = None
     nice: int | None = None
+    outage_limit_s: float = 0.0
+    remote_sequencers: bool = False
 
     def __post_init__(self) -> None:
         if self.kind not in NODE_KINDS:
             raise InputError(f"unknown node kind {self.kind!r}; kinds: {', '.join(NODE_KINDS)}")
-        if self.kind == "controller" and not self.robot:
-            raise InputError("a controller node needs --robot")
+        if self.kind in ("controller", "sequencer") and not self.robot:
+            raise InputError(f"a {self.kind} node needs --robot")
         known = {s.value for s in SchemaId}
         for schema in self.schemas:
             if schema not in known:
@@ -126,6 +169,8 @@ class NodeSpec:
             raise InputError(f"speed must be in (0, 100], got {self.speed!r}")
         if self.nice is not None:
             check_niceness(self.nice)
+        if not (math.isfinite(self.outage_limit_s) and self.outage_limit_s >= 0):
+            raise InputError(f"outage_limit_s must be >= 0 s, got {self.outage_limit_s!r}")
 
     @property
     def node_name(self) -> str:
@@ -135,6 +180,8 @@ class NodeSpec:
         if self.kind == "controller":
             part = "_".join(self.schemas) if self.schemas else "controller"
             return f"{self.robot}_{part}"
+        if self.kind == "sequencer":
+            return f"{self.robot}_sequencer"
         return self.kind
 
     def load_scenario(self) -> Scenario:
@@ -145,8 +192,6 @@ class NodeSpec:
         Scenario
             The scenario every process of the fleet agrees on.
         """
-        from dataclasses import replace
-
         scenario = load_scenario(self.scenario)
         if self.seed is not None:
             scenario = replace(scenario, sim=replace(scenario.sim, seed=self.seed))
@@ -179,8 +224,17 @@ def build_node(spec: NodeSpec, settings: ZenohSettings) -> NodeHost:
     elif spec.kind == "controller":
         assert spec.robot is not None
         _controller(host, scenario, spec.robot, spec.schemas)
+    elif spec.kind == "sequencer":
+        assert spec.robot is not None
+        _sequencer(host, scenario, spec.robot, spec.outage_limit_s or None)
     else:
-        _planner(host, scenario, spec.data_dir)
+        _planner(
+            host,
+            scenario,
+            spec.data_dir,
+            spec.outage_limit_s or None,
+            remote_sequencers=spec.remote_sequencers,
+        )
     return host
 
 
@@ -317,14 +371,40 @@ def _controller(host: NodeHost, scenario: Scenario, robot: str, schemas: tuple[s
     if robot not in names:
         raise InputError(f"unknown robot {robot!r}; robots of the scenario: {', '.join(names)}")
     hosted = [SchemaId(s) for s in schemas] if schemas else list(SchemaId)
-    controller = SchemaSubset(
-        robot, scenario.schema_config_of(robot), _field_server(scenario), hosted
+    config = scenario.schema_config_of(robot)
+    config = replace(
+        config, service_timeout_s=max(config.service_timeout_s, REMOTE_SERVICE_TIMEOUT_S)
     )
+    controller = SchemaSubset(robot, config, _field_server(scenario), hosted)
     controller.attach(host.bus)
     controller.add_to(host.executor)
     for schema_id in hosted:
         host.declare_alive(ComponentId(robot, schema_id.value))
+    _wait_for_inputs(host, robot, config.perception)
     _log.info("%s: motor schemas %s", robot, ", ".join(s.value for s in hosted))
+
+
+def _wait_for_inputs(host: NodeHost, robot: str, perception: PerceptionConfig) -> None:
+    """Make a controller ready only once every sensor topic of its robot is fresh.
+
+    A restarted schema process that accepted the goals the schema guard sends again before its
+    first messages arrived would fail them as stale; so its liveliness tokens (which make the
+    guard send them) appear only once it has heard, within its own age limits, each topic.
+    """
+    inputs: dict[str, tuple[type[Message], float]] = {
+        topics.pose(robot): (PoseFix, perception.max_fix_age_s),
+        topics.odom(robot): (Odometry, perception.max_odom_age_s),
+        topics.proximity_ring(robot): (RingValues, perception.max_ring_age_s),
+        topics.proximity_floor(robot): (FloorValues, perception.max_floor_age_s),
+        topics.rfid_tag_list(robot): (RfidReading, perception.max_rfid_age_s),
+    }
+    latest: list[tuple[Latest[Message], float]] = [
+        (host.bus.latest(topic, kind), age_s) for topic, (kind, age_s) in inputs.items()
+    ]
+    host.ready_when(
+        lambda: all(x.fresh(age_s) is not None for x, age_s in latest),
+        "fresh messages on " + ", ".join(inputs),
+    )
 
 
 # --- planner --------------------------------------------------------------------------------------
@@ -339,17 +419,24 @@ class PlannerParts:
     mission : PersistentMissionPlanner
         The mission planner with its store.
     sequencers : dict
-        Robot -> plan sequencer.
+        Robot -> plan sequencer (or handle on a remote one).
     guards : dict
-        Robot -> schema guard.
+        Robot -> schema guard (none with remote sequencers: they keep their own).
     """
 
     mission: PersistentMissionPlanner
-    sequencers: dict[str, PlanSequencer]
+    sequencers: dict[str, PlanDriver]
     guards: dict[str, SchemaGuard]
 
 
-def _planner(host: NodeHost, scenario: Scenario, data_dir: Path) -> PlannerParts:
+def _planner(
+    host: NodeHost,
+    scenario: Scenario,
+    data_dir: Path,
+    outage_limit_s: float | None = None,
+    *,
+    remote_sequencers: bool = False,
+) -> PlannerParts:
     bus, executor = host.bus, host.executor
     world = scenario.world
     graph = build_route_graph(world)
@@ -357,7 +444,7 @@ def _planner(host: NodeHost, scenario: Scenario, data_dir: Path) -> PlannerParts
     topology = WorldTopology(graph, track.route_params())
     serve_beacon(bus, Beacon(topology))
     path_sequencer = PathSequencer(topology)
-    config = PlanningConfig(time_limit_s=scenario.time_limit_s)
+    config = remote_planning_config(PlanningConfig(time_limit_s=scenario.time_limit_s))
     robots = [robot.name for robot in scenario.robots]
     traffic = TrafficManager(
         traffic_map_from_graph(graph),
@@ -368,51 +455,225 @@ def _planner(host: NodeHost, scenario: Scenario, data_dir: Path) -> PlannerParts
     traffic.add_to(executor)
     serve_traffic(bus, traffic)
     store = OrderStore.in_directory(data_dir)
-    locations, lost = PersistentMissionPlanner.start_locations(store, bus.clock.now_s())
     planner = MissionPlanner(path_sequencer, bus.clock, config)
-    rng = np.random.default_rng(scenario.seed + 1)
-    sequencers: dict[str, PlanSequencer] = {}
+    mission = PersistentMissionPlanner(planner, store)
+    sequencers: dict[str, PlanDriver] = {}
     guards: dict[str, SchemaGuard] = {}
     for robot in scenario.robots:
-        sequencer = PlanSequencer(
-            robot.name,
-            path_sequencer,
-            config,
-            np.random.default_rng(rng.integers(2**32)),
-            traffic=True,
-        )
-        sequencer.attach(bus)
-        sequencer.add_to(executor)
+        if remote_sequencers:
+            sequencers[robot.name] = RemoteSequencer(
+                bus, robot.name, topology, accept_timeout_s=config.accept_timeout_s
+            )
+            continue
+        sequencer = _guarded_sequencer(host, scenario, robot.name, path_sequencer, config)
+        guard = _schema_guard(host, sequencer, outage_limit_s)
+        guard.on_outage.append(partial(_fail_running, planner, robot.name))
         sequencers[robot.name] = sequencer
-        location: int | None
-        if robot.name in lost:
-            location = None
-            _log.warning("%s: its order was cut by the restart; position unknown", robot.name)
-        elif robot.name in locations:
-            location = locations[robot.name]
-        else:
-            location = _start_location(world, topology, robot)
-        planner.add_robot(sequencer, location)
-        guard = SchemaGuard(bus, host.transport, robot.name)
-        executor.add(guard.tick, rate_hz=GUARD_RATE_HZ, name=f"{robot.name}/guard")
-        _wait_while_down(sequencer, guard)
         guards[robot.name] = guard
-        host.declare_alive(ComponentId(robot.name, "plan_sequencer"))
-    planner.add_to(executor)
     traffic.abort_robot = lambda robot, reason: sequencers[robot].abort(reason)
-    mission = PersistentMissionPlanner(planner, store)
-    mission.serve(bus)
-    mission.restore()
-    publishers = {r: bus.publisher(plan_state_topic(r), PlanState) for r in sequencers}
+    poses = {name: bus.latest(topics.pose(name), PoseFix) for name in robots}
+    releases = {name: bus.publisher(topics.feedback(name), Feedback) for name in robots}
 
-    def republish() -> None:
-        for name, sequencer in sequencers.items():
-            publishers[name].publish(sequencer.plan_state())
+    def relocalise() -> bool:
+        fixes = {name: latest.fresh(config.pose_max_age_s) for name, latest in poses.items()}
+        if any(fix is None for fix in fixes.values()):
+            return False
+        for name, fix in fixes.items():
+            assert fix is not None
+            location = relocalised_tag(world, topology, fix.pose)
+            _log.info(
+                "%s: re-localised at (%.3f, %.3f) m: %s",
+                name,
+                fix.pose.x_m,
+                fix.pose.y_m,
+                path_sequencer.station_name(location) if location >= 0 else "on the line",
+            )
+            planner.add_robot(sequencers[name], location)
+        for name, fix in fixes.items():  # spurs held before the restart are held again
+            assert fix is not None
+            _hold_spur_again(traffic, name, (fix.pose.x_m, fix.pose.y_m))
+        for name in robots:  # a hold of a planner that died ends; the new one holds anew
+            releases[name].publish(Feedback(TRAFFIC_SENDER, None, 1.0, bus.clock.now_s()))
+        planner.locate = partial(_locate, world, topology, poses, config.pose_max_age_s)
+        planner.add_to(executor)
+        mission.serve(bus)
+        mission.restore()
+        executor.add(mission.record_steps, rate_hz=STEP_RECORD_HZ, name="order-steps")
+        return True
 
-    executor.add(republish, rate_hz=PLAN_STATE_REPEAT_HZ, name="plan-states")
+    host.ready_when(relocalise, "a live pose of every robot (re-localisation)")
+    if not remote_sequencers:
+        _republish_plan_states(
+            host, [s for s in sequencers.values() if isinstance(s, PlanSequencer)]
+        )
     host.declare_alive(ComponentId(FLEET, "mission_planner"))
     _log.info("mission planner: robots %s, orders in %s", ", ".join(robots), store.path)
     return PlannerParts(mission, sequencers, guards)
+
+
+def _hold_spur_again(traffic: TrafficManager, robot: str, position_m: tuple[float, float]) -> None:
+    """Give a robot standing in a two-way spur that spur's reservation (a planner restart).
+
+    The reservation is asked for as the robot's plan sequencer would have at the descent fork
+    (``ENTER_SPUR``): nobody holds it after a restart, so the robot inside gets it, and a robot
+    that waited for the spur before the restart is held again when its resumed plan asks.
+    """
+    traffic.update_pose(robot, position_m)
+    margin = traffic.config.spur_region_margin_m
+    for track in traffic.map.side_tracks:
+        if track.two_way and traffic.map.inside(track, position_m, margin):
+            answer = traffic.permit(PermitRequest(robot, PermitKind.ENTER_SPUR, track.descent_tag))
+            _log.info(
+                "%s stands in the spur of %s: reservation %s",
+                robot,
+                track.station,
+                "held again" if answer.granted else f"not granted ({answer.reason})",
+            )
+
+
+def _guarded_sequencer(
+    host: NodeHost,
+    scenario: Scenario,
+    robot: str,
+    path_sequencer: PathSequencer,
+    config: PlanningConfig,
+) -> PlanSequencer:
+    """Build, attach and schedule one robot's plan sequencer (its escape noise seeded per robot)."""
+    names = [r.name for r in scenario.robots]
+    seed = np.random.default_rng(scenario.seed + 1).integers(2**32, size=len(names))
+    sequencer = PlanSequencer(
+        robot,
+        path_sequencer,
+        config,
+        np.random.default_rng(seed[names.index(robot)]),
+        traffic=True,
+    )
+    sequencer.attach(host.bus)
+    sequencer.add_to(host.executor)
+    host.declare_alive(ComponentId(robot, "plan_sequencer"))
+    return sequencer
+
+
+def _schema_guard(
+    host: NodeHost, sequencer: PlanSequencer, outage_limit_s: float | None
+) -> SchemaGuard:
+    """Put a schema guard beside a plan sequencer: it holds the robot while a schema is down."""
+    robot = sequencer.robot
+    guard = SchemaGuard(host.bus, host.transport, robot, outage_limit_s=outage_limit_s)
+    host.executor.add(guard.tick, rate_hz=GUARD_RATE_HZ, name=f"{robot}/guard")
+    _wait_while_down(sequencer, guard)
+    guard.on_back.append(partial(_hold_again, sequencer))
+    return guard
+
+
+def _republish_plan_states(host: NodeHost, sequencers: list[PlanSequencer]) -> None:
+    """Publish every sequencer's plan state at :data:`PLAN_STATE_REPEAT_HZ` (late listeners)."""
+    publishers = [(s, host.bus.publisher(plan_state_topic(s.robot), PlanState)) for s in sequencers]
+
+    def republish() -> None:
+        for sequencer, publisher in publishers:
+            publisher.publish(sequencer.plan_state())
+
+    host.executor.add(republish, rate_hz=PLAN_STATE_REPEAT_HZ, name="plan-states")
+
+
+# --- plan sequencer -------------------------------------------------------------------------------
+
+
+def _sequencer(
+    host: NodeHost, scenario: Scenario, robot: str, outage_limit_s: float | None
+) -> PlanSequencer:
+    names = [r.name for r in scenario.robots]
+    if robot not in names:
+        raise InputError(f"unknown robot {robot!r}; robots of the scenario: {', '.join(names)}")
+    bus = host.bus
+    topology = WorldTopology(build_route_graph(scenario.world))
+    serve_beacon(bus, Beacon(topology))  # a replica: the schemas' calls outlive the planner
+    config = remote_planning_config(PlanningConfig(time_limit_s=scenario.time_limit_s))
+    sequencer = _guarded_sequencer(host, scenario, robot, PathSequencer(topology), config)
+    guard = _schema_guard(host, sequencer, outage_limit_s)
+    guard.on_outage.append(sequencer.abort)
+    PlanServer(bus, sequencer, topology)
+    _republish_plan_states(host, [sequencer])
+    pose = bus.latest(topics.pose(robot), PoseFix)
+    host.ready_when(
+        lambda: pose.fresh(config.pose_max_age_s) is not None, f"a live pose on {pose.topic}"
+    )
+    _log.info("%s: plan sequencer (guard, beacon replica) on %s", robot, plan_action(robot))
+    return sequencer
+
+
+def _fail_running(planner: MissionPlanner, robot: str, reason: str) -> None:
+    """Fail ``robot``'s running order (its schemas stayed unreachable too long)."""
+    order_id = planner.running(robot) if robot in planner.robots else None
+    if order_id is not None:
+        planner.fail(order_id, reason)
+
+
+def _hold_again(sequencer: PlanSequencer, schema: str) -> None:
+    """Send a returning schema process the traffic hold its robot is under (if it is)."""
+    if sequencer.hold:
+        bus = sequencer.bus
+        bus.publisher(topics.feedback(sequencer.robot), Feedback).publish(
+            Feedback(TRAFFIC_SENDER, None, 0.0, bus.clock.now_s())
+        )
+
+
+def _locate(
+    world: World,
+    topology: WorldTopology,
+    poses: dict[str, Latest[PoseFix]],
+    max_age_s: float,
+    robot: str,
+) -> int | None:
+    """Return where ``robot`` stands by its live pose (None without a fresh one)."""
+    fix = poses[robot].fresh(max_age_s)
+    return None if fix is None else relocalised_tag(world, topology, fix.pose)
+
+
+def relocalised_tag(world: World, topology: WorldTopology, pose: Pose2D) -> int:
+    """Return where a robot at ``pose`` starts its next plan: a station, or a start mark.
+
+    Parameters
+    ----------
+    world : World
+        The world.
+    topology : WorldTopology
+        The planner's topology (a start mark is added to it).
+    pose : Pose2D
+        The robot's live pose (a tracking fix).
+
+    Returns
+    -------
+    int
+        The tag of the station it stands on (within :data:`ON_STATION_M`), else the id of a
+        new start mark at the pose (routes start there).
+    """
+    for tag in world.stations:
+        if math.hypot(tag.x_m - pose.x_m, tag.y_m - pose.y_m) < ON_STATION_M:
+            return int(tag.id)
+    return topology.add_start_pose(pose.x_m, pose.y_m, pose.theta_rad)
+
+
+def remote_planning_config(config: PlanningConfig) -> PlanningConfig:
+    """Return ``config`` with the timeouts of calls that cross processes at least the remote ones.
+
+    Parameters
+    ----------
+    config : PlanningConfig
+        The planning settings of one process.
+
+    Returns
+    -------
+    PlanningConfig
+        ``accept_timeout_s`` at least :data:`REMOTE_ACCEPT_TIMEOUT_S`, ``traffic_timeout_s``
+        at least :data:`REMOTE_TRAFFIC_TIMEOUT_S`.
+    """
+    return replace(
+        config,
+        accept_timeout_s=max(config.accept_timeout_s, REMOTE_ACCEPT_TIMEOUT_S),
+        traffic_timeout_s=max(config.traffic_timeout_s, REMOTE_TRAFFIC_TIMEOUT_S),
+    )
 
 
 class _GuardedProgress(ProgressMonitor):
@@ -431,8 +692,13 @@ class _GuardedProgress(ProgressMonitor):
     def observe(
         self, t_s: float, position_m: tuple[float, float] | None, *, waiting: bool
     ) -> Progress:
-        """Observe as the base class, waiting also while a schema of the guard is down."""
-        return super().observe(t_s, position_m, waiting=waiting or bool(self.guard.down))
+        """Observe as the base class, waiting also while a schema is down or the pose missing.
+
+        A missing pose is the simulator's (or the link's) outage, not the robot's stall: the
+        schemas fail on stale inputs by their own limits if it lasts.
+        """
+        held = waiting or bool(self.guard.down) or position_m is None
+        return super().observe(t_s, position_m, waiting=held)
 
 
 def _wait_while_down(sequencer: PlanSequencer, guard: SchemaGuard) -> None:
@@ -441,10 +707,3 @@ def _wait_while_down(sequencer: PlanSequencer, guard: SchemaGuard) -> None:
     # traffic feedback); until then its monitor is replaced by the guarded one.
     monitor = sequencer._monitor
     sequencer._monitor = _GuardedProgress(monitor.stall_window_s, monitor.stall_distance_m, guard)
-
-
-def _start_location(world, topology: WorldTopology, robot) -> int:  # type: ignore[no-untyped-def]
-    for tag in world.stations:
-        if math.hypot(tag.x_m - robot.x_m, tag.y_m - robot.y_m) < START_ON_STATION_M:
-            return int(tag.id)
-    return topology.add_start_pose(robot.x_m, robot.y_m, robot.heading_rad)
