@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from auranav.errors import InputError, UsageError
+from auranav.scenario.recorder import RECORDING_SUFFIXES
 from auranav.schemas.preset import is_preset_file, load_preset_file, parse_preset
 
 VIDEO_PERIOD_S = 0.5
@@ -56,11 +57,34 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
         help="write tracking.csv and events.json (collisions, orders, parking, wait-for) to DIR",
     )
     p.add_argument(
+        "--record",
+        metavar="FILE",
+        help="write a recording (.mcap: Foxglove scene, poses and event log)",
+    )
+    p.add_argument(
+        "--plots",
+        metavar="DIR",
+        help="write PNG plots to DIR: cross-track error, speed, order Gantt chart, throughput",
+    )
+    p.add_argument(
         "--rosbag",
         metavar="FILE.bag",
         help="write the run as a ROS 1 bag (the ROS bridge's topics and types; needs Debian's ROS)",
     )
     p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
+    p.add_argument(
+        "--view",
+        action="store_true",
+        help="serve a live web view of the run (pause, step, speed; submit and cancel orders); "
+        "the run goes on after the scenario's orders until Ctrl-C",
+    )
+    p.add_argument(
+        "--view-speed", type=float, default=1.0, metavar="K", help="pace of a viewed run"
+    )
+    p.add_argument("--view-paused", action="store_true", help="start a viewed run paused")
+    from auranav.commands.view import add_server_arguments
+
+    add_server_arguments(p, prefix="view-")
     p.set_defaults(handler=run)
 
 
@@ -100,6 +124,33 @@ def _scenario(args: argparse.Namespace):  # type: ignore[no-untyped-def]
     return scenario
 
 
+def _make_folder(folder: Path) -> None:
+    """Create an output folder (and its parents) or fail with one line."""
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise InputError(f"cannot create folder {folder}: {error.strerror}") from None
+
+
+def _run_viewed(args: argparse.Namespace, fleet):  # type: ignore[no-untyped-def]
+    """Run ``fleet`` behind the live view until Ctrl-C; return its summary."""
+    from auranav.commands.view import build_server
+    from auranav.view.fleet_feed import FeedError, InProcessFeed
+    from auranav.view.live_view import LiveView
+
+    try:
+        feed = InProcessFeed(fleet, speed=args.view_speed, paused=args.view_paused)
+    except FeedError as error:
+        raise UsageError(str(error)) from None
+    view = LiveView(feed, build_server(args, feed, prefix="view-"))
+    view.start()
+    print(f"live view on {view.url} (Ctrl-C ends the run)", file=sys.stderr, flush=True)
+    view.wait()
+    if feed.summary is None:
+        raise InputError(f"the run stopped: {feed.error or 'no summary'}")
+    return feed.summary
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the scenario and print the summary.
 
@@ -116,11 +167,19 @@ def run(args: argparse.Namespace) -> int:
     video_path = Path(args.video) if args.video else None
     if video_path is not None and video_path.suffix.lower() not in (".gif", ".mp4"):
         raise UsageError(f"--video must name a .gif or .mp4 file, got {args.video!r}")
+    if args.record and Path(args.record).suffix.lower() not in RECORDING_SUFFIXES:
+        raise UsageError(
+            f"--record must name a {' or '.join(RECORDING_SUFFIXES)} file, got {args.record!r}"
+        )
+    if args.view and args.video:
+        raise UsageError("--video and --view do not go together (record with --record instead)")
     if not (math.isfinite(args.video_fps) and 0 < args.video_fps <= 100):
         raise UsageError(f"--video-fps must be in (0, 100], got {args.video_fps}")
     if args.rosbag is not None and not args.rosbag.endswith(".bag"):
         raise UsageError(f"--rosbag must name a .bag file, got {args.rosbag!r}")
     scenario = _scenario(args)
+    from auranav.scenario.plot_output import PlotOutput
+    from auranav.scenario.recorder import Recorder, RecordingOutput, open_output
     from auranav.scenario.runner import FleetRun
     from auranav.sim.tracking_log import TrackingLog
     from auranav.viz.video import RunVideo
@@ -133,18 +192,23 @@ def run(args: argparse.Namespace) -> int:
         except OSError as error:
             raise InputError(f"cannot create log folder {log_dir}: {error.strerror}") from None
         staging = Path(tempfile.mkdtemp(prefix=".auranav-run-", dir=log_dir))
-    if video_path is not None and not video_path.parent.exists():
-        try:
-            video_path.parent.mkdir(parents=True, exist_ok=True)
-        except OSError as error:
-            raise InputError(
-                f"cannot create folder {video_path.parent}: {error.strerror}"
-            ) from None
+    if video_path is not None:
+        _make_folder(video_path.parent)
     tracking = TrackingLog(staging / "tracking.csv") if staging is not None else None
     video = None
+    recorder: Recorder | None = None
     bag: Any = None
     try:
         fleet = FleetRun(scenario, tracking_log=tracking)
+        outputs: list[RecordingOutput] = []
+        if args.record:
+            record_path = Path(args.record)
+            _make_folder(record_path.parent)
+            outputs.append(open_output(record_path))
+        if args.plots:
+            outputs.append(PlotOutput(args.plots))
+        if outputs:
+            recorder = fleet.recorder(outputs)
         if args.rosbag is not None:
             from auranav.ros.rosbag_output import RosbagOutput, record_fleet_run
 
@@ -160,9 +224,14 @@ def run(args: argparse.Namespace) -> int:
                 width_px=args.video_width,
                 title=scenario.name,
             )
-        summary = fleet.run(video=video, video_period_s=VIDEO_PERIOD_S, progress=not args.json)
+        if args.view:
+            summary = _run_viewed(args, fleet)
+        else:
+            summary = fleet.run(video=video, video_period_s=VIDEO_PERIOD_S, progress=not args.json)
         if video is not None:
             video.close()
+        if recorder is not None:
+            recorder.close()
         if bag is not None:
             bag.close()
         if tracking is not None and staging is not None and log_dir is not None:
@@ -181,6 +250,8 @@ def run(args: argparse.Namespace) -> int:
     except BaseException:
         if video is not None:
             video.discard()
+        if recorder is not None:
+            recorder.discard()
         if bag is not None:
             bag.discard()
         if tracking is not None:
@@ -198,6 +269,10 @@ def run(args: argparse.Namespace) -> int:
             print(f"wrote {video_path}")
         if log_dir is not None:
             print(f"wrote {log_dir / 'tracking.csv'} and {log_dir / 'events.json'}")
+        if args.record:
+            print(f"wrote {args.record}")
+        if args.plots:
+            print(f"wrote the plots to {args.plots}")
         if bag is not None:
             print(f"wrote {args.rosbag} ({bag.messages} messages)")
     return 0 if summary.all_succeeded else 1

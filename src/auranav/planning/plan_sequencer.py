@@ -246,6 +246,7 @@ class PlanSequencer:
             hold=self.hold or self._waiting_hold(),
             detail=self.detail,
             stamp_s=self.bus.clock.now_s(),
+            leg_key=leg.key if leg else "",
         )
 
     # --- commands -------------------------------------------------------------------------------

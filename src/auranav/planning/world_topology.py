@@ -18,6 +18,7 @@ from auranav.errors import InputError
 from auranav.services.topology import LegView, SimpleLeg, TagInfo, TagRole
 from auranav.world.route_graph import RouteGraph
 from auranav.world.routes import LegKind, RouteParams, route
+from auranav.world.track_parameters import derive_track_parameters
 
 
 class WorldTopology:
@@ -28,12 +29,14 @@ class WorldTopology:
     graph : RouteGraph
         The world's route graph.
     params : RouteParams or None
-        Overlap and band widths of the legs (default :class:`RouteParams`).
+        Overlap and band widths of the legs (default: derived from the world's geometry,
+        :func:`auranav.world.track_parameters.derive_track_parameters`; the AAL's values on
+        the AAL and on any roomier world).
     """
 
     def __init__(self, graph: RouteGraph, params: RouteParams | None = None) -> None:
         self.graph = graph
-        self.params = params or RouteParams()
+        self.params = params or derive_track_parameters(graph).route_params()
         self._routes: dict[tuple[int, int], tuple[SimpleLeg, ...]] = {}
         self._poses: dict[int, tuple[float, float, float]] = {}
         forks: dict[int, str] = {}
@@ -78,6 +81,20 @@ class WorldTopology:
         self._poses[mark] = (float(x_m), float(y_m), float(heading_rad))
         self._tags[mark] = TagInfo(mark, TagRole.LINE, "")
         return mark
+
+    def start_pose(self, mark: int) -> tuple[float, float, float] | None:
+        """Return the pose ``(x_m, y_m, heading_rad)`` of start mark ``mark`` (None: no mark).
+
+        Parameters
+        ----------
+        mark : int
+            An id from :meth:`add_start_pose` (any other tag gives None).
+
+        Returns
+        -------
+        tuple of float or None
+        """
+        return self._poses.get(mark)
 
     def legs(self, start_tag: int, target_tag: int) -> Sequence[LegView]:
         """Return the legs from tag ``start_tag`` to station ``target_tag`` (() if none).

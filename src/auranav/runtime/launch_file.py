@@ -9,6 +9,8 @@
     data_dir: data             # the planner's order store
     grace_s: 3                 # SIGTERM -> SIGKILL grace period on shutdown
     nice: -5                   # optional: niceness of the launcher (the hub) and default of nodes
+    outage_limit_s: 10         # optional: a robot's order fails once its schemas are unreachable
+                               # (process or link down) this long; default: no limit
     machines:                  # machine profiles (default: one, 'local', loopback only)
       local: {hub: tcp/127.0.0.1:7477}
       # robotpc: {hub: tcp/0.0.0.0:7477, connect: [tcp/192.168.1.10:7477]}
@@ -16,9 +18,12 @@
       - {kind: sim, nice: -10}                          # the simulator must never starve
       - {kind: planner}
       - {kind: controller, robot: all}                  # one controller per robot
+      - {kind: sequencer, robot: all}                   # optional: plan sequencers of their own
       - {kind: controller, robot: amiro1, schemas: [stay_on_path], machine: local}
 
-``robot: all`` expands to one node per robot of the scenario. ``auranav launch FILE --machine
+``robot: all`` expands to one node per robot of the scenario. With ``sequencer`` nodes (each
+robot's plan sequencer in a process of its own, so a planner crash leaves the robots driving
+their plans) the planner drives them over the bus. ``auranav launch FILE --machine
 NAME`` starts the nodes of one profile on this machine, with its hub (the launcher itself)
 listening on the profile's ``hub`` endpoint and linked to the ``connect`` endpoints (the hubs
 of the other machines).
@@ -48,6 +53,7 @@ from auranav.runtime.nodes import NODE_KINDS, NodeSpec
 from auranav.runtime.processes import check_niceness
 from auranav.validation import (
     Count,
+    NonNegativeFloat,
     PositiveFloat,
     PositiveInt,
     Text,
@@ -111,6 +117,7 @@ class LaunchFileEntry:
     grace_s: PositiveFloat = 3.0
     nice: Any = None
     machines: dict[Text, Any] | None = None
+    outage_limit_s: NonNegativeFloat = 0.0
 
 
 @dataclass(frozen=True)
@@ -224,6 +231,7 @@ def load_launch_file(path: Path) -> LaunchFile:
     if not 0 < grace_s <= 60:
         raise InputError(f"{path}: grace_s must be in (0, 60], got {grace_s!r}")
     nice = _niceness(entry.nice, f"{path}: nice")
+    outage = entry.outage_limit_s
     data_dir = Path(entry.data_dir)
     if not data_dir.is_absolute():
         data_dir = base / data_dir
@@ -259,7 +267,7 @@ def load_launch_file(path: Path) -> LaunchFile:
         kind = item.kind
         if kind not in NODE_KINDS or kind == "hub":
             raise InputError(
-                f"{where}: kind must be one of sim, controller, planner, got {kind!r} "
+                f"{where}: kind must be one of sim, controller, planner, sequencer, got {kind!r} "
                 "(the launcher is the hub)"
             )
         machine = item.machine if item.machine is not None else first
@@ -289,10 +297,16 @@ def load_launch_file(path: Path) -> LaunchFile:
                     data_dir=data_dir,
                     name=item.name if len(targets) == 1 else None,
                     nice=_niceness(item.nice if item.nice is not None else nice, f"{where}: nice"),
+                    outage_limit_s=float(outage),
                 )
             except InputError as exc:
                 raise InputError(f"{where}: {exc}") from None
             launch.nodes.append((machine, spec))
+    if any(spec.kind == "sequencer" for _, spec in launch.nodes):
+        launch.nodes[:] = [
+            (where, replace(spec, remote_sequencers=True) if spec.kind == "planner" else spec)
+            for where, spec in launch.nodes
+        ]
     names = [spec.node_name for _, spec in launch.nodes]
     duplicate = next((n for n in names if names.count(n) > 1), None)
     if duplicate is not None:

@@ -31,6 +31,7 @@ from numpy.typing import NDArray
 from scipy.ndimage import gaussian_filter1d
 
 from auranav.errors import InputError
+from auranav.fields import polyline
 from auranav.fields.grid_frame import GridFrame
 from auranav.types import BoolGrid, Points
 from auranav.world.skeleton import neighbour_codes, skeletonize
@@ -164,35 +165,11 @@ class _Graph:
         return edge.b if edge.a == n else edge.a
 
 
-def _arclength(pts: NDArray[np.float64]) -> NDArray[np.float64]:
-    if len(pts) < 2:
-        return np.zeros(len(pts))
-    return np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
-
-
-def _length(pts: NDArray[np.float64]) -> float:
-    return float(_arclength(pts)[-1]) if len(pts) else 0.0
-
-
-def _point_at(pts: NDArray[np.float64], s: float) -> NDArray[np.float64]:
-    arc = _arclength(pts)
-    s = min(max(s, 0.0), float(arc[-1]))
-    return np.array([np.interp(s, arc, pts[:, 0]), np.interp(s, arc, pts[:, 1])])
-
-
-def _cut(pts: NDArray[np.float64], s0: float, s1: float) -> NDArray[np.float64]:
-    """Return the part of a polyline between arclengths s0 < s1 (interpolated ends)."""
-    arc = _arclength(pts)
-    inner = pts[(arc > s0) & (arc < s1)]
-    return np.vstack([_point_at(pts, s0), inner, _point_at(pts, s1)])
-
-
-def _direction(pts: NDArray[np.float64], reach: float) -> NDArray[np.float64]:
-    """Return the unit vector from the first point to the point ``reach`` along it."""
-    s = min(reach, _length(pts) / 2)
-    d = _point_at(pts, s) - pts[0]
-    norm = float(np.linalg.norm(d))
-    return d / norm if norm > 0 else np.array([1.0, 0.0])
+_arclength = polyline.arclength
+_length = polyline.length
+_point_at = polyline.point_at
+_cut = polyline.cut
+_direction = polyline.direction
 
 
 def _angle_deg(u: NDArray[np.float64], v: NDArray[np.float64]) -> float:
@@ -454,6 +431,30 @@ def _circle_distance(
     return (kappa * qq - 2.0 * nq) / (1.0 + root)  # type: ignore[no-any-return]
 
 
+def _circle_distance_jacobian(
+    q: NDArray[np.float64], theta: float, kappa: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Return the derivatives of :func:`_circle_distance` by T (N, 2), tangent angle, kappa.
+
+    The normal is ``(-sin theta, cos theta)``; q is relative to T.
+    """
+    normal = np.array([-math.sin(theta), math.cos(theta)])
+    dnormal = np.array([-math.cos(theta), -math.sin(theta)])
+    nq = q @ normal
+    mq = q @ dnormal
+    qq = np.einsum("ij,ij->i", q, q)
+    root = np.sqrt(np.maximum(1.0 - 2.0 * kappa * nq + kappa**2 * qq, 0.0))
+    safe = np.maximum(root, 1e-12)
+    a = kappa * qq - 2.0 * nq
+    b = 1.0 + root
+    da_dt = -2.0 * kappa * q + 2.0 * normal
+    db_dt = (kappa * normal - kappa**2 * q) / safe[:, None]
+    d_t = (da_dt * b[:, None] - a[:, None] * db_dt) / (b**2)[:, None]
+    d_theta = (-2.0 * mq * b - a * (-kappa * mq / safe)) / b**2
+    d_kappa = (qq * b - a * ((-nq + kappa * qq) / safe)) / b**2
+    return d_t, d_theta, d_kappa
+
+
 def _fit_fork(
     stem: NDArray[np.float64],
     arms: tuple[NDArray[np.float64], NDArray[np.float64]],
@@ -503,7 +504,27 @@ def _fit_fork(
                 ]
             )
 
-        fit = least_squares(residuals, params, method="lm", x_scale=[w, w, 0.1, 0.01, 0.01, 0.01])
+        def jacobian(
+            x: NDArray[np.float64], stem_pts: NDArray[np.float64] = stem_pts
+        ) -> NDArray[np.float64]:
+            blocks = (stem_pts, arm_pts[0], arm_pts[1])
+            rows = []
+            for k, pts in enumerate(blocks):
+                d_t, d_theta, d_kappa = _circle_distance_jacobian(pts - x[:2], x[2], x[3 + k])
+                block = np.zeros((len(pts), 6))
+                block[:, :2] = d_t
+                block[:, 2] = d_theta
+                block[:, 3 + k] = d_kappa
+                rows.append(block)
+            return np.vstack(rows)
+
+        fit = least_squares(
+            residuals,
+            params,
+            jac=jacobian,
+            method="lm",
+            x_scale=[w, w, 0.1, 0.01, 0.01, 0.01],
+        )
         if not fit.success or not np.all(np.isfinite(fit.x)):
             return None
         params = fit.x

@@ -271,6 +271,8 @@ class MapEntry:
     resolution: PositiveFloat
     origin: tuple[Number, Number] = (0.0, 0.0)
     image: Text | None = None
+    svg: Text | None = None
+    scale: PositiveFloat | None = None
 
 
 @config_model
@@ -325,10 +327,24 @@ def world_from_mapping(
     resolution = map_spec.resolution
     origin_m = (float(map_spec.origin[0]), float(map_spec.origin[1]))
     has_image, has_layout = map_spec.image is not None, entry.layout is not None
-    if has_image == has_layout:
-        raise InputError(f"{where}: give exactly one of map.image (a picture) and layout (vectors)")
+    has_svg = map_spec.svg is not None
+    if has_image + has_layout + has_svg != 1:
+        raise InputError(
+            f"{where}: give exactly one of map.image (a picture), map.svg (a vector drawing) "
+            "and layout (vectors)"
+        )
+    if map_spec.scale is not None and not has_svg:
+        raise InputError(f"{where}: map.scale (metres per SVG user unit) needs map.svg")
     layout = None
-    if map_spec.image is not None:
+    if map_spec.svg is not None:
+        from auranav.world.svg_map import read_svg_map
+
+        svg_path = Path(map_spec.svg)
+        if not svg_path.is_absolute():
+            svg_path = (base_dir or Path.cwd()) / svg_path
+        image = read_svg_map(svg_path, float(resolution), scale_m=map_spec.scale)
+        frame = GridFrame(image.shape[0], image.shape[1], float(resolution), origin_m)
+    elif map_spec.image is not None:
         image_path = Path(map_spec.image)
         if not image_path.is_absolute():
             image_path = (base_dir or Path.cwd()) / image_path
