@@ -56,7 +56,7 @@ def test_outage_limit_and_planner_with_its_own_sequencers(tmp_path: Path) -> Non
     assert "--remote-sequencers" not in command
     bad = _write(tmp_path, "scenario: default\noutage_limit_s: true\nnodes: [{kind: sim}]\n")
     with pytest.raises(
-        InputError, match="outage_limit_s must be a number of seconds >= 0, got True"
+        InputError, match="'outage_limit_s' must be a number, got True"
     ):
         load_launch_file(bad)
 
