@@ -76,3 +76,24 @@ def test_issue_14_beyond_loopback_needs_https_and_credentials(tmp_path) -> None:
     file.write_text("nobody\n")
     with pytest.raises(InputError, match="line 1: expected user:password"):
         read_credentials(file)
+
+
+def test_issue_14_an_order_submitted_from_the_page_can_be_cancelled(live_view: LiveView) -> None:
+    status, _, body = request(live_view, "/api/control", body={"action": "pause"})
+    assert status == 200 and json.loads(body)["paused"] is True
+    order = {"robot": "amiro2", "station": "Testing"}
+    status, _, body = request(live_view, "/api/orders", body=order)
+    submitted = json.loads(body)
+    assert status == 200, submitted
+    order_id = submitted["order"]["order_id"]
+    status, _, body = request(live_view, f"/api/orders/{order_id}/cancel", body={})
+    cancelled = json.loads(body)
+    assert status == 200 and cancelled["order"]["status"] == "cancelled", cancelled
+    assert f"order {order_id} amiro2 -> Testing: cancelled" in cancelled["line"]
+    # cancelling again changes nothing; an unknown or malformed id is one line
+    status, _, body = request(live_view, f"/api/orders/{order_id}/cancel", body={})
+    assert status == 200 and json.loads(body)["order"]["status"] == "cancelled"
+    status, _, body = request(live_view, "/api/orders/999/cancel", body={})
+    assert status == 400 and "999" in json.loads(body)["error"]
+    status, _, body = request(live_view, "/api/orders/x1/cancel", body={})
+    assert status == 400 and "order id must be a number, got 'x1'" in json.loads(body)["error"]

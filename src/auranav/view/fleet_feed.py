@@ -31,8 +31,13 @@ from typing import Any
 from auranav.bus.errors import ServiceError
 from auranav.bus.future import Future as BusFuture
 from auranav.errors import AuranavError
-from auranav.planning import messages as planning_messages
-from auranav.planning.messages import MISSION_SUBMIT, OrderReport, SubmitOrder
+from auranav.planning.messages import (
+    MISSION_CANCEL,
+    MISSION_SUBMIT,
+    CancelOrder,
+    OrderReport,
+    SubmitOrder,
+)
 from auranav.runtime.remote_fleet import RemoteFleet
 from auranav.scenario.fleet_frame import FleetFrame
 from auranav.scenario.fleet_observer import FleetObserver
@@ -400,15 +405,7 @@ class InProcessFeed(FleetFeed):
         -------
         Future of OrderReport
         """
-
-        def cancel() -> OrderReport:
-            method = getattr(self.fleet.mission, "cancel", None)
-            if method is None:
-                raise FeedError("this mission planner cannot cancel orders")
-            report: OrderReport = method(order_id)
-            return report
-
-        return self._call(cancel)
+        return self._call(lambda: self.fleet.mission.cancel(order_id))
 
     def control(self, action: str, value: float | None = None) -> Future[dict[str, Any]]:
         """Pause, resume, step or set the speed (see :meth:`FleetFeed.control`).
@@ -485,14 +482,7 @@ class RemoteFeed(FleetFeed):
         self.remote = remote
         bus = remote.bus
         self._submit = bus.service_client(MISSION_SUBMIT, SubmitOrder, OrderReport)
-        cancel_service = getattr(planning_messages, "MISSION_CANCEL", None)
-        cancel_type = getattr(planning_messages, "CancelOrder", None)
-        self._cancel = (
-            bus.service_client(cancel_service, cancel_type, OrderReport)
-            if cancel_service is not None and cancel_type is not None
-            else None
-        )
-        self._cancel_type = cancel_type
+        self._cancel = bus.service_client(MISSION_CANCEL, CancelOrder, OrderReport)
 
     def _wake(self) -> None:
         self.remote.bus.transport.wake()
@@ -578,12 +568,8 @@ class RemoteFeed(FleetFeed):
         -------
         Future of OrderReport
         """
-
-        def cancel() -> Future[OrderReport]:
-            if self._cancel is None or self._cancel_type is None:
-                raise FeedError("this mission planner cannot cancel orders")
-            return self._answer(
-                f"cancel {order_id}", self._cancel.call(self._cancel_type(order_id), CALL_TIMEOUT_S)
+        return self._call(
+            lambda: self._answer(
+                f"cancel {order_id}", self._cancel.call(CancelOrder(order_id), CALL_TIMEOUT_S)
             )
-
-        return self._call(cancel)
+        )
