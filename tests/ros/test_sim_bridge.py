@@ -71,7 +71,7 @@ def test_topics_types_rates_and_frames(ros_master: RosMaster, tmp_path: Path) ->
             timeout=120,
             check=True,
         ).stdout.split()
-        assert "/mission/submit" in services and "/mission/status" in services
+        assert {"/mission/submit", "/mission/status", "/mission/cancel"} <= set(services)
         probe = ros_node(ros_master, tmp_path, "topic_probe.py", ROBOT, "1.0", "10.0")
         report = json_line(probe, timeout_s=240)
     finally:
@@ -107,3 +107,17 @@ def test_simple_action_client_runs_move_to_target(ros_master: RosMaster, tmp_pat
     assert report["success"] is True
     assert report["event"] == "ascend" and report["tag_id"] == 1002, report
     assert report["next_leg_key"], report
+
+
+def test_an_order_is_cancelled_over_ros(ros_master: RosMaster, tmp_path: Path) -> None:
+    # amiro1 stands on Stock 1; its order to Stock 2 is cancelled once it runs
+    bridge = bridge_process(ros_master, tmp_path, "--robots", "1", "--speed", "2")
+    try:
+        client = ros_node(ros_master, tmp_path, "order_cancel.py", ROBOT, "Stock 2", "240")
+        report = json_line(client, timeout_s=300)
+    finally:
+        bridge.stop()
+    assert report["before"] == "running", report
+    assert report["cancelled"] == "cancelled" and "test" in report["reason"], report
+    assert report["again"] == "cancelled" and report["final"] == "cancelled", report
+    assert "9999" in report["unknown"], report

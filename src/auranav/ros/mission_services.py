@@ -1,4 +1,4 @@
-"""The mission planner's services in ROS: ``/mission/submit`` and ``/mission/status``.
+"""The mission planner's services in ROS: ``/mission/submit``, ``/mission/status`` and ``cancel``.
 
 A rospy service handler runs in a thread of rospy's; it hands the bus call to the bus's
 thread (:class:`~auranav.ros.inbox.Inbox`) and waits for the reply (at most
@@ -14,8 +14,10 @@ from typing import Any
 from auranav.bus.bus import Bus
 from auranav.bus.future import Future
 from auranav.planning.messages import (
+    MISSION_CANCEL,
     MISSION_STATUS,
     MISSION_SUBMIT,
+    CancelOrder,
     OrderQuery,
     OrderReport,
     SubmitOrder,
@@ -30,7 +32,7 @@ BUS_TIMEOUT_S = 5.0
 
 
 class MissionServices:
-    """Serve the mission planner's submit and status as ROS services.
+    """Serve the mission planner's submit, status and cancel as ROS services.
 
     Parameters
     ----------
@@ -51,9 +53,11 @@ class MissionServices:
         srvs = mapping.ros.auranav_srvs
         self._submit = bus.service_client(MISSION_SUBMIT, SubmitOrder, OrderReport)
         self._status = bus.service_client(MISSION_STATUS, OrderQuery, OrderReport)
+        self._cancel = bus.service_client(MISSION_CANCEL, CancelOrder, OrderReport)
         self.services = [
             rospy.Service(MISSION_SUBMIT, srvs.SubmitOrder, self._on_submit),
             rospy.Service(MISSION_STATUS, srvs.OrderStatus, self._on_status),
+            rospy.Service(MISSION_CANCEL, srvs.CancelOrder, self._on_cancel),
         ]
 
     def _on_submit(self, request: Any) -> Any:
@@ -67,6 +71,13 @@ class MissionServices:
         query = OrderQuery(int(request.order_id))
         report = self._call(lambda: self._status.call(query, timeout_s=BUS_TIMEOUT_S))
         return self.mapping.ros.auranav_srvs.OrderStatusResponse(
+            report=self.mapping.order_report(report)
+        )
+
+    def _on_cancel(self, request: Any) -> Any:
+        message = CancelOrder(int(request.order_id), str(request.reason))
+        report = self._call(lambda: self._cancel.call(message, timeout_s=BUS_TIMEOUT_S))
+        return self.mapping.ros.auranav_srvs.CancelOrderResponse(
             report=self.mapping.order_report(report)
         )
 
