@@ -29,7 +29,8 @@ from auranav.planning.config import PlanningConfig, TrafficConfig
 from auranav.planning.mission_planner import MissionPlanner, serve_mission_planner
 from auranav.planning.path_sequencer import PathSequencer
 from auranav.planning.plan_sequencer import PlanSequencer
-from auranav.planning.traffic import TrafficManager, serve_traffic, traffic_map_from_graph
+from auranav.planning.traffic_manager import TrafficManager, serve_traffic
+from auranav.planning.traffic_map import traffic_map_from_graph
 from auranav.planning.world_topology import WorldTopology
 from auranav.schemas.controller import SchemaController
 from auranav.services.beacon import Beacon, serve_beacon
