@@ -17,7 +17,7 @@ from auranav.runtime.processes import ManagedProcess
 
 pytestmark = [pytest.mark.slow, requires_ros]
 
-SCENARIO = str(Path(__file__).parents[1] / "runtime" / "loaded_machine.yaml")
+SCENARIO = str(Path(__file__).parent / "robot_scenario.yaml")
 ROBOT = "amiro1"  # stands on Stock 1
 ORDER_TIMEOUT_S = 240.0
 
