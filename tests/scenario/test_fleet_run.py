@@ -7,6 +7,8 @@ Wall times measured on the shared 2-core machine: all 20 pairs about 35 s, the f
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -110,7 +112,11 @@ def test_issue_6_a_queue_forms_before_the_busy_station(fleet_run) -> None:
 def test_issue_6_two_robots_into_one_spur_take_turns(fleet_run) -> None:
     fleet, summary = fleet_run
     holds = [d for d in fleet.traffic.decisions if d[2] == "enter_spur" and not d[4]]
-    assert holds and all(d[1] == "amiro2" and "held by amiro3" in d[5] for d in holds)
+    # amiro2 holds for amiro3 only: while amiro3 holds the spur's reservation ("held by") or
+    # stands inside it after its reservation ended ("occupied by")
+    assert holds and all(
+        d[1] == "amiro2" and re.search(r"(held|occupied) by amiro3$", d[5]) for d in holds
+    )
     by_robot = {o.robot: o for o in summary.orders if o.to == "Stock 1"}
     assert by_robot["amiro3"].end_s < by_robot["amiro2"].end_s
     # the robot left in the spur parked out of it, off the loop, so the other could get in
