@@ -14,6 +14,7 @@ from collections.abc import Sequence
 
 from auranav import __version__
 from auranav.errors import AuranavError, UsageError
+from auranav.runtime.parent_watch import watch_parent
 
 COMMAND_MODULES: tuple[str, ...] = (
     "auranav.commands.shapes",
@@ -69,6 +70,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     int
         0 on success, 1 when the work failed, 2 for a usage error.
     """
+    watch_parent()
     parser = build_parser()
     args = parser.parse_args(argv)
     try:

@@ -4,6 +4,8 @@ A :class:`ManagedProcess` runs one command line in its own process group with st
 stderr merged; a reader thread keeps the lines (and copies them to a log file if given), so a
 caller can wait for a line such as ``READY`` without blocking on a pipe. :meth:`ManagedProcess.stop`
 sends SIGTERM to the group, waits a grace period and then sends SIGKILL: nothing survives it.
+A child that outlives this process (this one was killed with SIGKILL) ends itself: the child's
+environment names this pid (:mod:`~auranav.runtime.parent_watch`).
 The launcher and the multi-process tests use this class alike.
 
 Priorities: ``nice=N`` starts the child at niceness N (absolute, through the ``nice`` program,
@@ -28,6 +30,7 @@ from pathlib import Path
 from typing import IO
 
 from auranav.errors import AuranavError, InputError
+from auranav.runtime.parent_watch import PARENT_PID_ENV
 
 DEFAULT_GRACE_S = 3.0
 """Seconds a child gets between SIGTERM and SIGKILL."""
@@ -208,7 +211,12 @@ class ManagedProcess:
         """
         if self._popen is not None and self._popen.poll() is None:
             raise ProcessError(self.name, "already running")
-        env = {**os.environ, "PYTHONUNBUFFERED": "1", **self.env}
+        env = {
+            **os.environ,
+            "PYTHONUNBUFFERED": "1",
+            PARENT_PID_ENV: str(os.getpid()),
+            **self.env,
+        }
         if self.log_path is not None:
             self.log_path.parent.mkdir(parents=True, exist_ok=True)
             self._log = self.log_path.open("a", encoding="utf-8")
