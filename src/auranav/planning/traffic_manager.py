@@ -68,6 +68,9 @@ QUEUE_RANGE_M = 0.25
 QUEUE_HALF_ANGLE_RAD = math.radians(67.5)
 NOT_DRIVING = frozenset({"idle", "done", "failed"})
 """Plan states of a robot without a running plan."""
+DECISIONS_KEPT = 20_000
+"""Decisions the manager keeps for inspection (a waiting robot asks again several times a
+second, so an unbounded log would grow with the run)."""
 
 _log = logging.getLogger(__name__)
 
@@ -133,8 +136,11 @@ class TrafficManager:
         self.needed_stations: set[int] = set()
         """Station tags that queued or running orders go to (kept up to date by the caller)."""
         self._logged = 0
-        self.decisions: list[tuple[float, str, str, int, bool, str]] = []
-        """Every decision ``(t_s, robot, kind, tag, granted, reason)``, in order."""
+        self.decisions: deque[tuple[float, str, str, int, bool, str]] = deque(
+            maxlen=DECISIONS_KEPT
+        )
+        """The last :data:`DECISIONS_KEPT` decisions ``(t_s, robot, kind, tag, granted,
+        reason)``, oldest first (bounded: robots ask again and again while they wait)."""
 
     # --- positions ------------------------------------------------------------------------------
 

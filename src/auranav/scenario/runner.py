@@ -24,6 +24,7 @@ from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from dataclasses import fields as dataclass_fields
+from pathlib import Path
 
 import numpy as np
 
@@ -104,6 +105,9 @@ class FleetRun:
     fields : LegFieldCache or None
         A leg-field cache of that graph to share between runs (legs stay resident); None
         makes one.
+    track_spill_dir : Path or None
+        Stream the tracking log kept for the figures to this folder instead of memory (long
+        runs, :class:`~auranav.scenario.track_recorder.TrackRecorder`).
     """
 
     def __init__(
@@ -115,6 +119,7 @@ class FleetRun:
         traffic: TrafficConfig | None = None,
         graph: RouteGraph | None = None,
         fields: LegFieldCache | None = None,
+        track_spill_dir: Path | None = None,
     ) -> None:
         self.scenario = scenario
         world = scenario.world
@@ -126,6 +131,7 @@ class FleetRun:
             config=scenario.sim.config,
             seed=scenario.seed,
             tracking_log=tracking_log,
+            track_spill_dir=track_spill_dir,
         )
         bus, executor = self.rig.bus, self.rig.executor
         if graph is not None and graph.world is not world:
@@ -200,6 +206,7 @@ class FleetRun:
         self._pending: dict[str, deque[tuple[str, OrderRecord]]] = {}
         self._running: dict[str, OrderRecord] = {}  # robot -> its scenario order now open
         self._ready_s: dict[str, float] = {}
+        self._where: dict[str, str] = {}  # robot -> where its last queued order ends
         executor.add(self.feed_orders, rate_hz=10.0, name="orders")
         self._reports: dict[int, OrderRecord] = {}
         self.mission.on_report.append(self._on_report)
@@ -326,16 +333,48 @@ class FleetRun:
             tag = self._station_tag(robot.x_m, robot.y_m)
             label = world.tag(tag).station if tag is not None else None
             where[robot.name] = label or f"({robot.x_m:.2f}, {robot.y_m:.2f})"
+        self._where = where
         for order in self.scenario.orders:
-            record = OrderRecord(order.robot, where[order.robot], order.to)
-            self.records.append(record)
-            self._pending.setdefault(order.robot, deque()).append((order.to, record))
-            try:
-                tag = self.path_sequencer.resolve(order.to)
-                where[order.robot] = self.path_sequencer.station_name(tag)
-            except PlanningError:
-                pass  # the planner fails the order with the reason when it is submitted
+            self.add_order(order.robot, order.to)
         self.feed_orders()
+
+    def add_order(self, robot: str, to: str) -> OrderRecord:
+        """Queue one more order for ``robot`` after its others (open-ended runs add them so).
+
+        Call after :meth:`submit_orders`; the order is handed to the mission planner once the
+        robot's previous one ended and it dwelt (:meth:`feed_orders`).
+
+        Parameters
+        ----------
+        robot : str
+            A robot of the scenario.
+        to : str
+            Target station as written (an unknown one fails the order with the reason).
+
+        Returns
+        -------
+        OrderRecord
+            The order's record, updated as it runs.
+
+        Raises
+        ------
+        InputError
+            ``robot`` is not in the scenario.
+        """
+        if robot not in self.sequencers:
+            raise InputError(
+                f"scenario {self.scenario.name!r} has no robot {robot!r} "
+                f"(robots: {', '.join(self.sequencers)})"
+            )
+        record = OrderRecord(robot, self._where[robot], to)
+        self.records.append(record)
+        self._pending.setdefault(robot, deque()).append((to, record))
+        try:
+            tag = self.path_sequencer.resolve(to)
+            self._where[robot] = self.path_sequencer.station_name(tag)
+        except PlanningError:
+            pass  # the planner fails the order with the reason when it is submitted
+        return record
 
     def feed_orders(self) -> None:
         """Submit each robot's next scenario order once its previous one ended and it dwelt."""
@@ -348,6 +387,14 @@ class FleetRun:
                 report = self.mission.submit(robot, to)
                 self._reports[report.order_id] = record
                 self._on_report(report)
+
+    def open_orders(self, robot: str) -> int:
+        """Return how many scenario orders of ``robot`` are queued or running."""
+        return sum(
+            1
+            for record in self.records
+            if record.robot == robot and record.status not in ("succeeded", "failed")
+        )
 
     def orders_ended(self) -> bool:
         """Return whether every scenario order has ended (parking moves do not count)."""

@@ -10,6 +10,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 from auranav.bus.bus import Bus
 from auranav.bus.clock import SimClock
@@ -107,6 +108,8 @@ class SimRig:
         Seeds the simulator's noise.
     tracking_log : TrackingLog or None
         Also write the tracking log to this file (the caller closes it).
+    track_spill_dir : Path or None
+        Stream the in-memory tracking log to this folder (long runs: memory stays flat).
     """
 
     def __init__(
@@ -119,11 +122,12 @@ class SimRig:
         config: SimConfig | None = None,
         seed: int = 0,
         tracking_log: TrackingLog | None = None,
+        track_spill_dir: Path | None = None,
     ) -> None:
         self.clock = SimClock()
         self.bus = Bus(clock=self.clock, node="fleet")
         self.executor = Executor(self.bus)
-        self.recorder = TrackRecorder(tracking_log)
+        self.recorder = TrackRecorder(tracking_log, track_spill_dir)
         self.sim = AmiroSim(
             floor,
             robots,
