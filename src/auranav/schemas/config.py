@@ -205,10 +205,11 @@ class AvoidObstacleConfig:
         In [0, 1): while the front sensors see something, stay-on-path's output is scaled by
         ``1 - path_yield * max(a_2, ..., a_5)`` (a factor on the thesis's *Feedback* topic), so
         its pull back to the line, strongest near the band edge, does not push the robot into
-        the obstacle it is passing; 0 sends no factor (the thesis, and the default since the
-        committed side: with 0.5 a robot following a slow one at 0.04 m/s drifted out of the
-        band before it was alongside, and with 0 the obstacle sweep below passes 90/90). The
-        band check of stay-on-path is not scaled: leaving the band still stops the robot.
+        the obstacle it is passing; 0 sends no factor (the thesis, and the default: with the
+        committed side the robot keeps clear of what it passes without it, and a yield lets a
+        robot behind a slow one drift out of the band before it is alongside;
+        ``tests/scenario/test_overtaking.py`` holds the measured cases). The band check of stay-on-path is not
+        scaled: leaving the band still stops the robot.
     stop_distance_m : float
         Last-resort guard: a reading of any ``guard_sensors`` at or above the fitted response
         at this distance stops the robot (an INTERRUPT to move-robot), whatever the vectors
@@ -221,8 +222,8 @@ class AvoidObstacleConfig:
     side_stop_distance_m, side_release_distance_m : float
         The same for the side sensors 2 and 5 (0 switches them off): a robot pressed sideways
         into what it passes (the stay-on-path pull near the band edge against the outer
-        vector) stops too. Closer than the front pair's: a normal pass keeps at least 12.7 mm
-        in the tuning sweep, and a surface dead ahead reads weaker on 3 and 4 (22.5 deg off
+        vector) stops too. Closer than the front pair's: a normal pass keeps more side
+        clearance than this, and a surface dead ahead reads weaker on 3 and 4 (22.5 deg off
         their axes) than it is close, so the front pair needs the margin.
     blocked_timeout_s, blocked_distance_m : float
         Blocked: the front sensors see something (or the guard holds the robot) and the robot
@@ -235,11 +236,11 @@ class AvoidObstacleConfig:
         reaches ``commit_activation`` the robot commits to the side eq. 6.1 then points to and
         v_3 and v_4 both push to it until the front (2-5) has read nothing for
         ``commit_release_s`` (:class:`~auranav.schemas.avoid_vector.PassingSide`). About 1-2
-        cm left of the line alpha_4 = 1.5 alpha_3 is cancelled by the obstacle's offset, and
-        without a committed side the robot ran on head-on until the guard stopped it. Sweep
-        (obstacle -4..+5 cm off the loop line, radius 3/4/5 cm, seeds 1-3, 90 runs): 86
-        overtaken + 4 blocked before; with the committed side and no path yield 90 overtaken,
-        no collision, clearance >= 12.5 mm, at most 141 mm off the line.
+        cm left of the line alpha_4 = 1.5 alpha_3 is cancelled by the obstacle's offset;
+        without a committed side the two vectors cancel there and the robot runs on head-on
+        until the guard stops it. With it, obstacles from 4 cm right to 5 cm left of the loop
+        line are passed on one side (``tests/scenario/test_overtaking.py`` checks clearance
+        and offset across the loop).
     commit_activation : float
         In (0, 1]: front-pair activation at which the side is chosen (late enough that the
         side eq. 6.1 points to says where the obstacle is, not the reading noise).
@@ -252,7 +253,7 @@ class AvoidObstacleConfig:
         ``/R/feedback`` from sender ``following``) by
         ``clip((gap - follow_stop_gap_m) / (follow_free_gap_m - follow_stop_gap_m), 0, 1)``, the
         gap being the nearer of the front pair's reading and the advice's gap along the loop.
-        Without an advice (no traffic manager) it steers round everything, as before.
+        Without an advice (no traffic manager) it steers round everything.
     follow_stop_gap_m : float
         Free gap (surface to surface) at which a follower stands, metres.
     follow_free_gap_m : float
