@@ -208,8 +208,8 @@ class AvoidObstacleConfig:
         the obstacle it is passing; 0 sends no factor (the thesis, and the default: with the
         committed side the robot keeps clear of what it passes without it, and a yield lets a
         robot behind a slow one drift out of the band before it is alongside;
-        ``tests/scenario/test_overtaking.py`` holds the measured cases). The band check of stay-on-path is not
-        scaled: leaving the band still stops the robot.
+        ``tests/scenario/test_overtaking.py`` holds the measured cases). The band check of
+        stay-on-path is not scaled: leaving the band still stops the robot.
     stop_distance_m : float
         Last-resort guard: a reading of any ``guard_sensors`` at or above the fitted response
         at this distance stops the robot (an INTERRUPT to move-robot), whatever the vectors
