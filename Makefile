@@ -3,6 +3,7 @@ PYTHON ?= python3
 VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
+TEST_WORKERS ?= 2
 
 .PHONY: setup demo test bench lint clean
 
@@ -23,7 +24,7 @@ demo: $(STAMP)
 
 ## The whole test suite.
 test: $(STAMP)
-	$(PY) -m pytest
+	$(PY) -m pytest -n $(TEST_WORKERS) --dist loadgroup
 
 ## Benchmarks (targets beside their figures, ratios against a baseline checkout measured in the
 ## same run; exit 1 on a missed target). BENCH_ARGS="--full --baseline PATH" for the long rows.
