@@ -3,7 +3,6 @@ PYTHON ?= python3
 VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
-TEST_WORKERS ?= 2
 
 .PHONY: setup demo test bench lint clean
 
@@ -24,7 +23,7 @@ demo: $(STAMP)
 
 ## The whole test suite.
 test: $(STAMP)
-	$(PY) -m pytest -n $(TEST_WORKERS) --dist loadgroup
+	$(PY) -m pytest
 
 ## Benchmarks (targets beside their figures, ratios against a baseline checkout measured in the
 ## same run; exit 1 on a missed target). BENCH_ARGS="--full --baseline PATH" for the long rows.

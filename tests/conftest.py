@@ -45,24 +45,3 @@ def _private_leg_cache(tmp_path_factory: pytest.TempPathFactory) -> object:
         os.environ.pop("AURANAV_CACHE", None)
     else:
         os.environ["AURANAV_CACHE"] = previous
-
-
-PROCESS_TESTS = (
-    "tests/runtime/",
-    "tests/ros/",
-    "tests/view/",
-    "tests/bus/test_zenoh_",
-    "tests/bus/test_guarded_hub",
-    "tests/bus/test_foreign_publisher",
-)
-"""Tests that start processes, hubs or a browser and wait on the wall clock. Under pytest-xdist
-(``make test`` runs two workers) they share one group, so at most one of them runs at a time,
-beside in-process tests: the standing rule is that they pass beside a CPU-bound job."""
-
-
-def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
-    """Put every test of :data:`PROCESS_TESTS` into the xdist group ``processes``."""
-    for item in items:
-        where = Path(str(item.path)).resolve().relative_to(_REPO).as_posix()
-        if where.startswith(PROCESS_TESTS):
-            item.add_marker(pytest.mark.xdist_group("processes"))
