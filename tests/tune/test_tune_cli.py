@@ -40,6 +40,8 @@ def test_ten_trials_improve_on_the_first_and_write_a_preset_run_accepts(tmp_path
             "1",
             "--holdout-seeds",
             "7",
+            "--holdout-worlds",
+            "1",
             "--seed",
             "0",
             "--out",
@@ -62,7 +64,14 @@ def test_ten_trials_improve_on_the_first_and_write_a_preset_run_accepts(tmp_path
     assert doc["overrides"]["move_robot"]["heading_gain_per_s"] == pytest.approx(
         best.params["move_robot.heading_gain_per_s"], rel=1e-5
     )
-    assert "| tuned at 0.15 m/s |" in printed and "| default at 0.15 m/s |" in printed
+    seeds_table, worlds_table = printed.split("held-out seeds (hop):")[1].split(
+        "held-out generated worlds"
+    )
+    for table in (seeds_table, worlds_table):
+        assert "| tuned at 0.15 m/s |" in table and "| default at 0.15 m/s |" in table
+    assert "| seed 7 |" in seeds_table and "| gen-1000 |" in worlds_table.splitlines()[1]
+    notes = [line for line in out.read_text().splitlines() if line.startswith("# held-out")]
+    assert [n.split(":")[0] for n in notes] == ["# held-out seeds"] * 2 + ["# held-out worlds"] * 2
     for picture in ("tuned.history.png", "tuned.importances.png"):
         assert (tmp_path / picture).stat().st_size > 1000
     # the preset file runs: as a scenario's preset

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+import tempfile
 from dataclasses import fields
 from pathlib import Path
 from typing import Any
@@ -27,8 +28,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
         "the scenario with the whole stack on the training seeds; the objective is the worst "
         "per-order mean cross-track error and/or the run time; a trial that fails an order or "
         "collides is infeasible (an Optuna constraint). The study is kept in SQLite and resumed "
-        "by running the same command again. The best trial is scored on held-out seeds beside "
-        "the base preset and written as a preset file for `auranav run --preset FILE`; the "
+        "by running the same command again. The best trial is scored beside the base preset on "
+        "held-out seeds and on held-out generated worlds (one robot doing a round of orders on "
+        "each) and written as a preset file for `auranav run --preset FILE`; the "
         "study's history and parameter importances are drawn to PNG next to it.",
     )
     p.add_argument("scenario", help="built-in scenario (thesis_lap, ...) or a YAML file")
@@ -67,6 +69,22 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
         metavar="LIST",
         help="seeds the best trial is scored on afterwards, never trained on "
         "(default: 101..105; '' for none)",
+    )
+    p.add_argument(
+        "--holdout-worlds",
+        type=int,
+        default=3,
+        metavar="N",
+        help="also score on N generated worlds, one robot doing a round of orders on each "
+        "(default: 3; 0 for none)",
+    )
+    p.add_argument(
+        "--world-seed",
+        type=int,
+        default=1000,
+        metavar="S",
+        help="first generator seed of the held-out worlds (layouts gen-S, gen-S+1, ... that "
+        "the generator accepts; default: 1000)",
     )
     p.add_argument(
         "--reference-speed",
@@ -186,10 +204,27 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"held-out seeds must not be training seeds, both: {clash}")
     speed = _speed(args.speed, "--speed")
     reference = _speed(args.reference_speed, "--reference-speed")
+    if args.holdout_worlds < 0:
+        raise UsageError(f"--holdout-worlds must be >= 0, got {args.holdout_worlds}")
+    if args.world_seed < 0:
+        raise UsageError(f"--world-seed must be >= 0, got {args.world_seed}")
+    with tempfile.TemporaryDirectory(prefix="auranav-tune-") as folder:
+        return _tune(args, out, train, holdout, speed, reference, Path(folder))
+
+
+def _tune(
+    args: argparse.Namespace,
+    out: Path,
+    train: tuple[int, ...],
+    holdout: tuple[int, ...],
+    speed: float | None,
+    reference: float | None,
+    folder: Path,
+) -> int:
 
     from auranav.scenario.spec import load_scenario
     from auranav.schemas.config import DriveLaw, SchemaConfig
-    from auranav.tune.holdout import holdout_table, score_holdout
+    from auranav.tune.holdout import holdout_table, score_holdout, seed_runs, world_runs
     from auranav.tune.preset_file import write_preset_file
     from auranav.tune.run_score import ScenarioScorer
     from auranav.tune.search_space import DEFAULT_SPACE, parse_parameter
@@ -208,6 +243,13 @@ def run(args: argparse.Namespace) -> int:
             fixed.setdefault(part, {}).update(values)
     space = tuple(parse_parameter(t) for t in args.param) if args.param else DEFAULT_SPACE
     task = TuneTask(scenario, scenario.preset, fixed, space, args.objective, train)
+    worlds, rejected = world_runs(args.holdout_worlds, args.world_seed, folder)
+    clash = sorted({run.seed for run in worlds} & set(train))
+    if clash:
+        raise UsageError(
+            f"held-out worlds run on their generator seeds, and {clash} are training seeds; "
+            "choose another --world-seed"
+        )
     study_path = Path(args.study) if args.study else out.with_name(out.stem + ".study.db")
     try:
         study_path.parent.mkdir(parents=True, exist_ok=True)
@@ -254,33 +296,46 @@ def run(args: argparse.Namespace) -> int:
         presets.insert(
             0, (f"{scenario.preset} at {reference:g} m/s", named.with_overrides(ref_overrides))
         )
+
+    def report(preset: str, run_label: str, score: Any) -> None:
+        state = "ok" if score.feasible else "FAILED"
+        print(f"  {preset}, {run_label}: {score.worst_xte_mm:.2f} mm, {state}", file=sys.stderr)
+
     rows = []
     if holdout:
         print(f"scoring on held-out seeds {', '.join(map(str, holdout))}", file=sys.stderr)
-        rows = score_holdout(
-            scorer,
-            presets,
-            holdout,
-            on_run=lambda p, r, s: print(
-                f"  {p}, {r}: {s.worst_xte_mm:.2f} mm, {'ok' if s.feasible else 'FAILED'}",
-                file=sys.stderr,
-            ),
+        rows = score_holdout(scorer, presets, seed_runs(holdout), on_run=report)
+    world_rows = []
+    if worlds:
+        names = ", ".join(run.label for run in worlds)
+        skipped = f", {rejected} draws outside the generator's family skipped" if rejected else ""
+        print(
+            f"scoring on held-out generated worlds {names} (generator seeds from "
+            f"{args.world_seed}{skipped}; one robot, a round of orders each)",
+            file=sys.stderr,
         )
+        world_rows = score_holdout(scorer, presets, worlds, on_run=report)
     notes = [
         f"auranav tune {scenario.name}{speed_text}: objective {args.objective}, "
         f"best of {len(finished_trials(study))} trials: trial {best.number} "
         f"({', '.join(f'{v:.4g}' for v in best.values)})",
         f"training seeds {', '.join(map(str, train))}; study {study_path}",
     ]
-    for row in rows:
-        notes.append(
-            f"held-out seeds: {row.label}: mean of worst per-order mean xte {row.mean_xte_mm:.3f}"
-            f" mm, {'every order, no collision' if row.feasible else 'FAILED runs'}"
-        )
+    for what, table_rows in (("held-out seeds", rows), ("held-out worlds", world_rows)):
+        for row in table_rows:
+            notes.append(
+                f"{what}: {row.label}: mean of worst per-order mean xte {row.mean_xte_mm:.3f}"
+                f" mm, {'every order, no collision' if row.feasible else 'FAILED runs'}"
+            )
     write_preset_file(out, scenario.preset, task.overrides(values), notes)
     print(f"best trial {best.number}: " + ", ".join(f"{k} = {v:.4g}" for k, v in values.items()))
     if rows:
-        print(holdout_table(rows))
+        print(f"\nheld-out seeds ({scenario.name}):\n" + holdout_table(rows))
+    if world_rows:
+        print(
+            f"\nheld-out generated worlds (generator seeds from {args.world_seed}, "
+            "one robot, a round of orders each):\n" + holdout_table(world_rows)
+        )
     print(f"wrote {out}, {', '.join(map(str, pictures))}")
-    tuned_row = next((r for r in rows if r.label == label), None)
-    return 0 if tuned_row is None or tuned_row.feasible else 1
+    tuned_rows = [r for r in (*rows, *world_rows) if r.label == label]
+    return 0 if all(r.feasible for r in tuned_rows) else 1

@@ -3,16 +3,20 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import cast
+from typing import Unpack, cast
 
 import numpy as np
 from gymnasium import spaces
 
-from auranav.gym.reward import RewardWeights
-from auranav.gym.stack_env import StackEnv, check_action, gain_space, robot_observation_space
+from auranav.gym.stack_env import (
+    EnvOptions,
+    StackEnv,
+    check_action,
+    gain_space,
+    robot_observation_space,
+)
 from auranav.gym.stack_episode import StackEpisode
 from auranav.scenario.spec import Scenario, load_scenario, with_robot_count
-from auranav.world.route_graph import RouteGraph
 
 
 class FleetEnv(StackEnv[dict[str, dict[str, np.ndarray]], dict[str, np.ndarray]]):
@@ -32,16 +36,9 @@ class FleetEnv(StackEnv[dict[str, dict[str, np.ndarray]], dict[str, np.ndarray]]
     robots : int or None
         Run robots amiro1..N with generated rounds of orders (``auranav run --robots N``);
         None keeps the scenario's robots. Default 5.
-    control_period_s : float
-        Simulated seconds per step (0.1).
-    time_limit_s : float or None
-        Truncation time; default the scenario's.
-    max_gain : float
-        Upper bound of a gain (2).
-    reward : RewardWeights or None
-        Reward weights.
-    graph : RouteGraph or None
-        The scenario world's route graph, if already built (shared between environments).
+    **options
+        ``control_period_s`` (0.1), ``time_limit_s``, ``max_gain`` (2), ``reward``, ``graph``:
+        see :class:`~auranav.gym.stack_env.StackEnv`.
     """
 
     def __init__(
@@ -49,26 +46,15 @@ class FleetEnv(StackEnv[dict[str, dict[str, np.ndarray]], dict[str, np.ndarray]]
         scenario: str | Path | Scenario = "default",
         *,
         robots: int | None = 5,
-        control_period_s: float = 0.1,
-        time_limit_s: float | None = None,
-        max_gain: float = 2.0,
-        reward: RewardWeights | None = None,
-        graph: RouteGraph | None = None,
+        **options: Unpack[EnvOptions],
     ) -> None:
         loaded = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
         if robots is not None:
             loaded = with_robot_count(loaded, robots)
-        super().__init__(
-            loaded,
-            control_period_s=control_period_s,
-            time_limit_s=time_limit_s,
-            reward=reward,
-            graph=graph,
-        )
-        self._gain_space = gain_space(max_gain)
+        super().__init__(loaded, **options)
         self.action_space = cast(
             spaces.Space[dict[str, np.ndarray]],
-            spaces.Dict({r: gain_space(max_gain) for r in self.robots}),
+            spaces.Dict({r: gain_space(self.max_gain) for r in self.robots}),
         )
         frame = self.scenario.world.frame
         self.observation_space = cast(
@@ -84,7 +70,7 @@ class FleetEnv(StackEnv[dict[str, dict[str, np.ndarray]], dict[str, np.ndarray]]
                 f"Fleet action must give gains for every robot: missing {missing}, unknown {extra}"
             )
         for robot in self.robots:
-            gains = check_action(action[robot], self._gain_space, f"gains of {robot}")
+            gains = check_action(action[robot], self.gain_space, f"gains of {robot}")
             episode.set_gains(robot, gains.tolist())
 
     def _observation(self, episode: StackEpisode) -> dict[str, dict[str, np.ndarray]]:

@@ -3,17 +3,15 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Literal, cast
+from typing import Literal, Unpack, cast
 
 import numpy as np
 from gymnasium import spaces
 
 from auranav.errors import InputError
-from auranav.gym.reward import RewardWeights
-from auranav.gym.stack_env import StackEnv, check_action, gain_space, robot_observation_space
+from auranav.gym.stack_env import EnvOptions, StackEnv, check_action, robot_observation_space
 from auranav.gym.stack_episode import StackEpisode
 from auranav.scenario.spec import Scenario
-from auranav.world.route_graph import RouteGraph
 
 DRIVE_LIMITS = ((-0.5, -4.0), (0.5, 4.0))
 """Bounds of a (v_mps, omega_radps) action: AMiRo speeds around the presets' limits."""
@@ -37,16 +35,9 @@ class FollowLineEnv(StackEnv[dict[str, np.ndarray], np.ndarray]):
         the robot drives in turn.
     action : {"gains", "drive"}
         What the action sets.
-    control_period_s : float
-        Simulated seconds per step (0.1).
-    time_limit_s : float or None
-        Truncation time; default the scenario's.
-    max_gain : float
-        Upper bound of a gain (2).
-    reward : RewardWeights or None
-        Reward weights.
-    graph : RouteGraph or None
-        The scenario world's route graph, if already built (shared between environments).
+    **options
+        ``control_period_s`` (0.1), ``time_limit_s``, ``max_gain`` (2), ``reward``, ``graph``:
+        see :class:`~auranav.gym.stack_env.StackEnv`.
     """
 
     def __init__(
@@ -54,23 +45,11 @@ class FollowLineEnv(StackEnv[dict[str, np.ndarray], np.ndarray]):
         scenario: str | Path | Scenario = "thesis_lap",
         *,
         action: Literal["gains", "drive"] = "gains",
-        control_period_s: float = 0.1,
-        time_limit_s: float | None = None,
-        max_gain: float = 2.0,
-        reward: RewardWeights | None = None,
-        graph: RouteGraph | None = None,
+        **options: Unpack[EnvOptions],
     ) -> None:
         if action not in ("gains", "drive"):
             raise InputError(f"action must be 'gains' or 'drive', got {action!r}")
-        if not max_gain > 0:
-            raise InputError(f"max_gain must be > 0, got {max_gain}")
-        super().__init__(
-            scenario,
-            control_period_s=control_period_s,
-            time_limit_s=time_limit_s,
-            reward=reward,
-            graph=graph,
-        )
+        super().__init__(scenario, **options)
         if len(self.robots) != 1:
             raise InputError(
                 f"FollowLine needs a scenario with one robot, {self.scenario.name!r} has "
@@ -86,7 +65,7 @@ class FollowLineEnv(StackEnv[dict[str, np.ndarray], np.ndarray]):
                 np.array(low, np.float32), np.array(high, np.float32), dtype=np.float32
             )
         else:
-            self._action_box = gain_space(max_gain)
+            self._action_box = self.gain_space
         self.action_space = self._action_box
         self.observation_space = cast(
             spaces.Space[dict[str, np.ndarray]], robot_observation_space(self.scenario.world.frame)

@@ -14,7 +14,7 @@ import math
 from abc import abstractmethod
 from dataclasses import replace
 from pathlib import Path
-from typing import Any, Generic, TypeVar
+from typing import Any, Generic, TypedDict, TypeVar
 
 import gymnasium
 import numpy as np
@@ -91,6 +91,16 @@ def gain_space(max_gain: float) -> spaces.Box:
     return spaces.Box(0.0, max_gain, (len(GAIN_SCHEMAS),), np.float32)
 
 
+class EnvOptions(TypedDict, total=False):
+    """The options both environments take besides their own (see :class:`StackEnv`)."""
+
+    control_period_s: float
+    time_limit_s: float | None
+    max_gain: float
+    reward: RewardWeights | None
+    graph: RouteGraph | None
+
+
 def _scenario(scenario: str | Path | Scenario) -> Scenario:
     return scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
 
@@ -103,9 +113,12 @@ class StackEnv(gymnasium.Env[ObsT, ActT], Generic[ObsT, ActT]):
     scenario : str, Path or Scenario
         Built-in name, file, or a loaded scenario.
     control_period_s : float
-        Simulated seconds per step.
+        Simulated seconds per step (0.1).
     time_limit_s : float or None
         Episode length before truncation, simulated seconds; default the scenario's limit.
+    max_gain : float
+        Upper bound of a gain (2): each robot's gain action is in [0, max_gain]
+        (:func:`gain_space`, ``self.gain_space``).
     reward : RewardWeights or None
         Weights of the reward terms.
     drive_robots : tuple of str
@@ -121,14 +134,19 @@ class StackEnv(gymnasium.Env[ObsT, ActT], Generic[ObsT, ActT]):
         self,
         scenario: str | Path | Scenario,
         *,
-        control_period_s: float,
-        time_limit_s: float | None,
-        reward: RewardWeights | None,
+        control_period_s: float = 0.1,
+        time_limit_s: float | None = None,
+        max_gain: float = 2.0,
+        reward: RewardWeights | None = None,
         drive_robots: tuple[str, ...] = (),
         graph: RouteGraph | None = None,
     ) -> None:
         if not (math.isfinite(control_period_s) and 0.01 <= control_period_s <= 10.0):
             raise InputError(f"control_period_s must be in [0.01, 10] s, got {control_period_s}")
+        if not (math.isfinite(max_gain) and max_gain > 0):
+            raise InputError(f"max_gain must be > 0, got {max_gain}")
+        self.max_gain = float(max_gain)
+        self.gain_space = gain_space(self.max_gain)
         self.scenario = _scenario(scenario)
         limit = self.scenario.time_limit_s if time_limit_s is None else time_limit_s
         if not (math.isfinite(limit) and limit > 0):

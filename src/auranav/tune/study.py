@@ -5,7 +5,9 @@ overrides, e.g. a faster speed) and runs the scenario once per training seed wit
 stack (:class:`~auranav.tune.run_score.ScenarioScorer`). Its objective:
 
 ``xte``
-    the worst per-order mean cross-track error over the training runs, mm (minimised);
+    the mean over the training runs of each run's worst per-order mean cross-track error, mm
+    (minimised): the measure the held-out table reports (a maximum over the seeds would rank
+    trials by their unluckiest seed, a noisier figure than the mean the study is judged by);
 ``time``
     the mean simulated time of the training runs, s (minimised);
 ``both``
@@ -152,7 +154,7 @@ def objective_values(objective: Objective, scores: Sequence[RunScore]) -> list[f
     list of float
         One value, or two for ``both`` (xte mm, time s).
     """
-    xte = max(s.worst_xte_mm for s in scores)
+    xte = sum(s.worst_xte_mm for s in scores) / len(scores)
     time_s = sum(s.time_s for s in scores) / len(scores)
     if objective == "xte":
         return [xte]
