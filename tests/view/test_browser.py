@@ -75,6 +75,8 @@ def test_issue_14_live_view_in_chromium(live_view: LiveView, page, tmp_path: Pat
     assert "viewed" in page.text_content("#scene-name")
     page.wait_for_function("document.querySelector(\"#orders tr[data-order='1']\") !== null")
     assert page.is_visible("#controls")  # pause, step and speed for an in-process run
+    # the run's speed (4x) is not in the list: the list shows it all the same
+    assert page.eval_on_selector("#speed", "s => s.selectedOptions[0]?.textContent") == "4x"
 
     # the robots move on the canvas between two screenshots
     canvas = page.locator("#map")
@@ -110,6 +112,12 @@ def test_issue_14_live_view_in_chromium(live_view: LiveView, page, tmp_path: Pat
         f"document.querySelector(\"{row}\")?.className === 'succeeded'", timeout=240_000
     )
     assert page.text_content(f"{row} td.status") == "succeeded"
+
+    # a speed from the list: the entry made for 4x goes again
+    page.select_option("#speed", "10")
+    page.wait_for_function("state.clock.speed === 10")
+    speeds = page.eval_on_selector_all("#speed option", "os => os.map(o => o.textContent)")
+    assert speeds == ["0.5x", "1x", "2x", "5x", "10x", "20x"], speeds
 
     # click on amiro1: its details (state, schemas, gains, sensors)
     frame = live_view.feed.frame

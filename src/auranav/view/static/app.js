@@ -250,7 +250,22 @@ function showClock(clock) {
   $("controls").hidden = !clock.controls;
   $("pause").textContent = clock.paused ? "resume" : "pause";
   const speed = $("speed");
+  speedOption(speed, clock.speed);
   if (document.activeElement !== speed) speed.value = String(clock.speed);
+}
+
+// Make sure the speed list has an entry for `value` (e.g. `run --view --speed 3`): one made for
+// a speed not in the list is kept in order and dropped again when the speed changes.
+function speedOption(select, value) {
+  const text = String(value);
+  for (const option of [...select.options]) {
+    if (option.dataset.custom !== undefined && option.value !== text) option.remove();
+  }
+  if ([...select.options].some((option) => option.value === text)) return;
+  const option = el("option", { value: text }, `${text}x`);
+  option.dataset.custom = "";
+  const after = [...select.options].find((o) => Number(o.value) > value);
+  select.insertBefore(option, after || null);
 }
 
 // --- commands ------------------------------------------------------------------------------
