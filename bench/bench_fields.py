@@ -42,6 +42,7 @@ from auranav.fields.path_fields import (
 )
 from auranav.fields.path_image import line_mask, read_path_image
 from auranav.fields.path_shape import analyse_path
+from auranav.terminal_progress import tracked
 from targets import Targets
 
 
@@ -211,7 +212,7 @@ def main() -> int:
     )
     targets = Targets("bench_fields")
     rows = []
-    for label, width_m in configurations:
+    for label, width_m in tracked(configurations, label="bench_fields bands"):
         fast_s, times, (mask, shape, along, toward) = best_time(path, width_m)
         tracemalloc.start()
         both_fields(path, width_m)

@@ -33,6 +33,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+from auranav.terminal_progress import tracked  # noqa: E402
 from scenario_runs import BenchSetupError, Checkout, RunResult, RunSpec, run_scenario  # noqa: E402
 from targets import Targets  # noqa: E402
 
@@ -194,7 +195,8 @@ def main(argv: list[str] | None = None) -> int:
     print(f"bench_fleet: {len(specs)} full runs of {checkout.commit}, {args.jobs} at a time")
     print(HEADER, flush=True)
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        rows = list(pool.map(lambda ws: _run(ws[0], ws[1], checkout, args.timeout), specs))
+        runs = pool.map(lambda ws: _run(ws[0], ws[1], checkout, args.timeout), specs)
+        rows = list(tracked(runs, label="bench_fleet runs", total=len(specs)))
     print("\nall rows:")
     print(HEADER)
     for row in rows:

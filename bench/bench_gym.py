@@ -34,6 +34,7 @@ from auranav.gym.follow_line import FollowLineEnv
 from auranav.gym.stack_env import StackEnv
 from auranav.scenario.runner import FleetRun
 from auranav.scenario.spec import Scenario, load_scenario, with_robot_count
+from auranav.terminal_progress import tracked
 from auranav.world.route_graph import RouteGraph, build_route_graph
 from targets import Targets
 
@@ -74,7 +75,7 @@ def compare(
     scenario = replace(env.scenario, sim=replace(env.scenario.sim, seed=1))
     stack_cpu = stack_wall = env_cpu = env_wall = float("inf")
     steps = 0
-    for _ in range(repeats):
+    for _ in tracked(range(repeats), label=f"bench_gym {label}"):
         c, w = time_stack(scenario, graph, sim_s)
         stack_cpu, stack_wall = min(stack_cpu, c), min(stack_wall, w)
         c, w, steps = time_env(env, 1, sim_s)

@@ -165,14 +165,16 @@ def main() -> int:
     job = json.dumps({"counts": counts, "steps": steps, "repeats": repeats, "cpu": cpu})
     best: dict[str, dict[int, float]] = {head.label: {}, base.label: {}}
     peaks: dict[int, float] = {}
-    for _ in range(max(1, args.rounds)):
-        for checkout in (head, base):
-            out = run_script(checkout, Path(__file__), ["--worker", job])
-            for n in counts:
-                cost = float(out["cost_s"][str(n)])
-                best[checkout.label][n] = min(best[checkout.label].get(n, cost), cost)
-                if checkout is head:
-                    peaks[n] = float(out["peak_mb"][str(n)])
+    from auranav.terminal_progress import tracked  # here: a baseline's worker may lack it
+
+    runs = [checkout for _ in range(max(1, args.rounds)) for checkout in (head, base)]
+    for checkout in tracked(runs, label="bench_sim workers"):
+        out = run_script(checkout, Path(__file__), ["--worker", job])
+        for n in counts:
+            cost = float(out["cost_s"][str(n)])
+            best[checkout.label][n] = min(best[checkout.label].get(n, cost), cost)
+            if checkout is head:
+                peaks[n] = float(out["peak_mb"][str(n)])
     rates = SimConfig().rates
     print(
         f"AMiRo simulator benchmark: this checkout {head.label} against {base.label} ({base.root})"

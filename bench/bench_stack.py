@@ -33,6 +33,7 @@ import os
 import statistics
 import sys
 
+from auranav.terminal_progress import tracked
 from scenario_runs import (
     BenchSetupError,
     Checkout,
@@ -55,7 +56,7 @@ def row(
 ) -> tuple[list[RunResult], list[RunResult], RunResult]:
     """Run each spec in both checkouts (alternately) and the simulator alone once."""
     here, there = [], []
-    for spec in specs:
+    for spec in tracked(specs, label=f"bench_stack {label}"):
         here.append(run_scenario(spec, head))
         there.append(run_scenario(spec, base))
         print(

@@ -37,6 +37,7 @@ from auranav.scenario.loop_lap import LapResult, LoopCourse, loop_course, run_la
 from auranav.schemas.config import SchemaConfig
 from auranav.schemas.line_follower import LineFollowerConfig
 from auranav.sim.config import SimConfig
+from auranav.terminal_progress import tracked
 from targets import Targets
 
 THESIS_STRAIGHT_MPS = 0.05 * 1.5 * 1.5
@@ -82,11 +83,11 @@ def tune_pid(speed: float, laps: float, course: LoopCourse) -> tuple[LineFollowe
     """Grid search of kp x kd on the tuning seed; return the best config and a report line."""
     base = LineFollowerConfig().at_speed(speed)
     tried = []
-    for kp in KP_GRID:
-        for kd in KD_GRID:
-            config = replace(base, kp=kp, kd=kd)
-            r = drive(Controller("pid", "pid", follower=config), TUNING_SEED, laps, speed, course)
-            tried.append((finished(r, laps), r.xte.mean_mm, kp, kd, config))
+    grid = [(kp, kd) for kp in KP_GRID for kd in KD_GRID]
+    for kp, kd in tracked(grid, label="bench_tracking PID grid"):
+        config = replace(base, kp=kp, kd=kd)
+        r = drive(Controller("pid", "pid", follower=config), TUNING_SEED, laps, speed, course)
+        tried.append((finished(r, laps), r.xte.mean_mm, kp, kd, config))
     done = [t for t in tried if t[0]]
     if not done:
         return base, "grid: no gains finished the lap; the legacy gains stand in"
@@ -143,7 +144,7 @@ def main() -> int:
         "mean speed m/s | laps finished |"
     )
     results: dict[str, list[LapResult]] = {}
-    for controller in rows:
+    for controller in tracked(rows, label="bench_tracking controllers"):
         runs = [drive(controller, seed, laps, speed, course) for seed in seeds]
         results[controller.label] = runs
         means = [r.xte.mean_mm for r in runs]

@@ -31,6 +31,7 @@ import numpy as np
 import yaml
 from PIL import Image
 
+from auranav.terminal_progress import tracked
 from auranav.world.generate import GeneratedLayout, generate_layouts
 from auranav.world.route_graph import build_route_graph
 from auranav.world.routes import route
@@ -90,7 +91,7 @@ def _fleet_row(layouts: list[GeneratedLayout], folder: Path, targets: Targets) -
     worst_xte = 0.0
     all_done = True
     collisions = 0
-    for layout in layouts:
+    for layout in tracked(layouts, label="bench_worlds fleet row"):
         scenario = generated_scenario(layout, folder, robots=3)
         summary = FleetRun(scenario).run()
         ok = sum(1 for o in summary.orders if o.status == "succeeded")
@@ -120,7 +121,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     targets = Targets("bench_worlds")
     layouts, rejected = generate_layouts(args.count, seed=args.seed)
-    failures = [(lay, why) for lay in layouts if (why := _passes(lay)) is not None]
+    checked = tracked(layouts, label="bench_worlds check + routes")
+    failures = [(lay, why) for lay in checked if (why := _passes(lay)) is not None]
     for lay, why in failures:
         print(f"  {lay.name} ({lay.shape}): {why}")
     share = 100.0 * (len(layouts) - len(failures)) / max(len(layouts), 1)
@@ -134,7 +136,7 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory(prefix="bench_worlds_") as tmp:
         folder = Path(tmp)
         ratios = []
-        for layout in layouts[: args.timed]:
+        for layout in tracked(layouts[: args.timed], label="bench_worlds timed"):
             world_file = _write_png_world(layout, folder, 1000)
             png = folder / f"{layout.name}.png"
             shape = np.asarray(Image.open(png)).shape

@@ -12,10 +12,10 @@ import termios
 
 import pytest
 
-from auranav.terminal_progress import Stages, progress_bar
+from auranav.terminal_progress import Stages, progress_bar, tracked
 
 SCRIPT = """
-from auranav.terminal_progress import Stages, progress_bar
+from auranav.terminal_progress import Stages, progress_bar, tracked
 import sys
 bar = progress_bar(10.0, label="run", unit="s sim", wanted=sys.argv[1] == "yes")
 for i in range(10):
@@ -25,6 +25,8 @@ bar.close()
 with Stages(["read", "along"], label="fields", wanted=sys.argv[1] == "yes") as stages:
     stages.step("read")
     stages.step("along")
+for i in tracked(range(3), label="bench runs", wanted=sys.argv[1] == "yes"):
+    print("row", i)  # a benchmark's table line, printed while the bar is drawn
 print("done")
 """
 
@@ -48,7 +50,7 @@ def run_on_terminal(wanted: str) -> bytes:
         shown += chunk
     out, _ = process.communicate(timeout=60)
     os.close(leader)
-    assert out == b"done\n"
+    assert out == b"row 0\nrow 1\nrow 2\ndone\n"  # every line, whole, on stdout
     return shown
 
 
@@ -56,6 +58,7 @@ def test_issue_14_bars_on_a_terminal_only() -> None:
     shown = run_on_terminal("yes")
     assert b"run" in shown and b"s sim" in shown and b"100%" in shown
     assert b"fields" in shown and b"along" in shown
+    assert b"bench runs" in shown and b"/3" in shown
     assert run_on_terminal("no") == b""  # --json: nothing, even on a terminal
 
 
@@ -68,4 +71,7 @@ def test_issue_14_bars_are_silent_in_a_pipe(capsys) -> None:
         stages.step("a")
         with pytest.raises(ValueError, match="unknown step 'c'; steps: a, b"):
             stages.step("c")
+    assert list(tracked(["a", "b"], label="runs")) == ["a", "b"]
+    with pytest.raises(TypeError, match="give total= for an iterator"):
+        next(tracked(iter("ab"), label="runs"))
     assert capsys.readouterr().err == ""

@@ -5,17 +5,23 @@ file or CI nothing is written, so machine-read output stays clean. Two shapes:
 
 * :func:`progress_bar`: a quantity that grows to a total (simulated seconds of a run, items);
 * :class:`Stages`: named steps of a computation (``read``, ``mask``, ``along``...), one tick
-  each, the current step's name shown beside the bar.
+  each, the current step's name shown beside the bar;
+* :func:`tracked`: the items of a long loop (a benchmark's runs), one tick each; lines printed
+  to stdout meanwhile appear above the bar instead of through it.
 """
 
 from __future__ import annotations
 
+import contextlib
 import sys
-from collections.abc import Sequence
+from collections.abc import Collection, Iterable, Iterator, Sequence
 from types import TracebackType
-from typing import Any, Self
+from typing import Any, Self, TypeVar
 
 from tqdm import tqdm
+from tqdm.contrib import DummyTqdmFile
+
+T = TypeVar("T")
 
 UNIT_FORMAT = "{desc} {percentage:3.0f}%|{bar}| {n:.1f}/{total:.0f} {unit} [{elapsed}]{postfix}"
 """Bar layout of a quantity with a unit (simulated seconds)."""
@@ -66,6 +72,46 @@ def progress_bar(total: float, *, label: str, unit: str = "", wanted: bool = Tru
         mininterval=0.25,
         bar_format=UNIT_FORMAT if unit else None,
     )
+
+
+def tracked(
+    items: Iterable[T], *, label: str, total: int | None = None, wanted: bool = True
+) -> Iterator[T]:
+    """Yield ``items``, drawing a bar of how many were done (on a terminal only).
+
+    While the bar is drawn, lines printed to stdout go above it (through ``tqdm.write``);
+    off a terminal nothing is redirected and nothing is drawn.
+
+    Parameters
+    ----------
+    items : iterable
+        The loop's items (a collection, or an iterator with ``total`` given).
+    label : str
+        Shown before the bar.
+    total : int or None
+        Number of items; ``len(items)`` when None.
+    wanted : bool
+        False to stay silent whatever the terminal.
+
+    Yields
+    ------
+    object
+        Each item, in order; the bar moves on when the caller asks for the next one.
+    """
+    if total is None:
+        if not isinstance(items, Collection):
+            raise TypeError("tracked: give total= for an iterator")
+        total = len(items)
+    bar = progress_bar(total, label=label, wanted=wanted)
+    above = (
+        contextlib.nullcontext()
+        if bar.disable
+        else contextlib.redirect_stdout(DummyTqdmFile(sys.stdout))
+    )
+    with bar, above:
+        for item in items:
+            yield item
+            bar.update(1)
 
 
 class Stages:
