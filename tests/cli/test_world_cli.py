@@ -60,7 +60,9 @@ def test_tag_off_the_line_is_one_line_exit_1(
     path.write_text(yaml.safe_dump(spec))
     png = tmp_path / "g.png"
     assert main(["world", "check", str(path), "--png", str(png)]) == 1
-    err = capsys.readouterr().err.strip()
+    captured = capsys.readouterr()
+    err = captured.err.strip()
     assert len(err.splitlines()) == 1
     assert "tag Depot (30) at (2, 2.6) m is 0.0" in err and "m from the nearest line" in err
-    assert not png.exists()
+    # the map with the tag marked where it is (tests/world/test_world_check_png.py)
+    assert png.is_file() and f"wrote {png} (tag 30: 0.0" in captured.out

@@ -6,7 +6,7 @@ import argparse
 import math
 import re
 
-from auranav.errors import InputError
+from auranav.errors import InputError, PlacedInputError
 from auranav.planning.traffic_map import Capacity
 from auranav.world.route_graph import RouteGraph, build_route_graph
 from auranav.world.routes import LegKind, Route, route
@@ -39,7 +39,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
         description="Extract the route graph of a world and print its summary.",
     )
     check.add_argument("world", help="world YAML file or built-in name")
-    check.add_argument("--png", metavar="FILE", help="also draw the graph over the map to FILE")
+    check.add_argument(
+        "--png",
+        metavar="FILE",
+        help="also draw the graph over the map to FILE (a failed check: the map with the "
+        "problem marked where it is)",
+    )
     check.set_defaults(handler=_check)
     init = sub.add_parser(
         "init",
@@ -169,7 +174,17 @@ def _check(args: argparse.Namespace) -> int:
         bar.step("load")
         world = load_world(args.world)
         bar.step("route graph")
-        graph = build_route_graph(world)
+        try:
+            graph = build_route_graph(world)
+        except PlacedInputError as problem:
+            if args.png:  # the map with the problem marked where it is, then the error
+                from auranav.world.drawing import draw_world_problems
+
+                bar.step("picture")
+                path = draw_world_problems(world, [problem], args.png)
+                x, y = problem.position_m
+                print(f"wrote {path} ({problem.label} marked at ({x:.3f}, {y:.3f}) m)")
+            raise
         if args.png:
             from auranav.world.drawing import draw_route_graph
 

@@ -28,7 +28,7 @@ from typing import Literal
 import networkx as nx
 import numpy as np
 
-from auranav.errors import InputError
+from auranav.errors import InputError, PlacedInputError
 from auranav.fields import polyline
 from auranav.types import Points
 from auranav.world.line_network import LineNetwork, extract_network
@@ -163,9 +163,11 @@ def _fork_ports(directions: list[np.ndarray], where: tuple[float, float]) -> lis
         return math.degrees(math.acos(float(np.clip(np.dot(a, b), -1.0, 1.0))))
 
     if len(directions) != 3:
-        raise InputError(
+        raise PlacedInputError(
             f"X crossing at ({where[0]:.3f}, {where[1]:.3f}) m ({len(directions)} lines meet): "
-            f"outside the supported tracks ({TRACK_CLASS})"
+            f"outside the supported tracks ({TRACK_CLASS})",
+            where,
+            "X crossing",
         )
     pairs = [(0, 1, 2), (0, 2, 1), (1, 2, 0)]
     i, j, k = min(pairs, key=lambda p: angle(directions[p[0]], directions[p[1]]))
@@ -175,9 +177,11 @@ def _fork_ports(directions: list[np.ndarray], where: tuple[float, float]) -> lis
         headings = sorted(round(math.degrees(math.atan2(d[1], d[0])) % 360) for d in directions)
         straight = max(angle(directions[a], directions[b]) for a, b, _ in pairs) > 150
         what = "T crossing" if straight else "junction that is no Y fork"
-        raise InputError(
+        raise PlacedInputError(
             f"{what} at ({where[0]:.3f}, {where[1]:.3f}) m (branches heading "
-            f"{', '.join(map(str, headings))} deg): outside the supported tracks ({TRACK_CLASS})"
+            f"{', '.join(map(str, headings))} deg): outside the supported tracks ({TRACK_CLASS})",
+            where,
+            what,
         )
     ports: list[Port] = ["arm", "arm", "arm"]
     ports[k] = "stem"
@@ -255,8 +259,8 @@ def build_route_graph(
         ]
         try:
             fork_ports = _fork_ports(dirs, node.position_m)
-        except InputError as error:
-            raise InputError(f"{where}: {error}") from None
+        except PlacedInputError as error:
+            raise error.prefixed(where) from None
         far = [
             polyline.direction(
                 net.edges[e].points if side == 0 else net.edges[e].points[::-1], 2 * reach
@@ -284,9 +288,11 @@ def build_route_graph(
         )
         (dist, s_tag, _), edge_id = nearest
         if dist > TAG_SNAP_M:
-            raise InputError(
+            raise PlacedInputError(
                 f"{where}: tag {tag.label} at ({tag.x_m:g}, {tag.y_m:g}) m is {dist:.3f} m "
-                f"from the nearest line (at most {TAG_SNAP_M} m)"
+                f"from the nearest line (at most {TAG_SNAP_M} m)",
+                tag.position_m,
+                f"tag {tag.id}: {dist:.3f} m off the line",
             )
         edge_tags[edge_id].append((s_tag, tag))
     # ---- the undirected graph, edges split at tags; ports keyed by (node, neighbour)
@@ -431,14 +437,18 @@ def build_route_graph(
     for tag in world.stations:
         node = tag_nodes[tag.id]
         if not any(graph.edges[s]["usable"] for s in graph.in_edges(node)):
-            raise InputError(
+            raise PlacedInputError(
                 f"{where}: station {tag.label} cannot be reached (no legal drive "
-                f"leads to it when the loop runs {world.direction})"
+                f"leads to it when the loop runs {world.direction})",
+                tag.position_m,
+                f"{tag.station}: cannot be reached",
             )
         if not any(graph.edges[s]["usable"] for s in graph.out_edges(node)):
-            raise InputError(
+            raise PlacedInputError(
                 f"{where}: station {tag.label} cannot be left (no legal drive "
-                f"leads from it back to the loop when it runs {world.direction})"
+                f"leads from it back to the loop when it runs {world.direction})",
+                tag.position_m,
+                f"{tag.station}: cannot be left",
             )
     loop_order = tuple(s[0] for s in cycle)
     chosen = _assign_fork_tags(world, graph, set(loop_order), where) if fork_tags else {}
@@ -482,9 +492,11 @@ def _check_side_tracks(
                 )
             if not ok:
                 x, y = data["position_m"]
-                raise InputError(
+                raise PlacedInputError(
                     f"{where}: a side track branches again at ({x:.3f}, {y:.3f}) m: outside "
-                    f"the supported tracks ({TRACK_CLASS})"
+                    f"the supported tracks ({TRACK_CLASS})",
+                    (x, y),
+                    "side track branches again",
                 )
 
 
@@ -561,10 +573,12 @@ def _assign_fork_tags(
         if candidates[fork]:
             tag = candidates[fork][0]
             other = graph.nodes[taken[tag.id]]["position_m"]
-            raise InputError(
+            raise PlacedInputError(
                 f"{where}: tag {tag.id} at {_fmt(tag.position_m)} could serve two forks, at "
                 f"{_fmt(p)} and at {_fmt(other)} (both within {FORK_TAG_REACH_M} m): give "
-                "each fork a tag of its own, nearer to it than to the other"
+                "each fork a tag of its own, nearer to it than to the other",
+                p,
+                f"fork: tag {tag.id} serves another fork",
             )
         nearest = min(line_tags, key=lambda t: math.dist(t.position_m, p), default=None)
         hint = (
@@ -573,9 +587,11 @@ def _assign_fork_tags(
             if nearest is not None
             else ""
         )
-        raise InputError(
+        raise PlacedInputError(
             f"{where}: no switch tag within {FORK_TAG_REACH_M} m of the fork at {_fmt(p)} where "
-            f"a side track {switch[fork]} the loop{hint}"
+            f"a side track {switch[fork]} the loop{hint}",
+            p,
+            "fork without a switch tag",
         )
     return out
 
