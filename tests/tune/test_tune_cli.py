@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 
@@ -74,16 +75,16 @@ def test_ten_trials_improve_on_the_first_and_write_a_preset_run_accepts(tmp_path
     assert [n.split(":")[0] for n in notes] == ["# held-out seeds"] * 2 + ["# held-out worlds"] * 2
     for picture in ("tuned.history.png", "tuned.importances.png"):
         assert (tmp_path / picture).stat().st_size > 1000
-    # the preset file runs: as a scenario's preset
-    with_preset = tmp_path / "hop_tuned.yaml"
-    with_preset.write_text(HOP + "preset: " + yaml.safe_dump(doc, default_flow_style=True))
+    # the preset file runs: `auranav run --preset FILE`
     done = subprocess.run(
-        [sys.executable, "-m", "auranav.cli", "run", str(with_preset), "--json"],
+        [sys.executable, "-m", "auranav.cli", "run", str(scenario), "--preset", str(out), "--json"],
         capture_output=True,
         text=True,
         timeout=600,
     )
     assert done.returncode == 0, done.stderr[-2000:]
+    summary = json.loads(done.stdout)
+    assert [o["status"] for o in summary["orders"]] == ["succeeded"]
 
 
 def test_bad_options_exit_2_with_one_line(tmp_path, capsys):
