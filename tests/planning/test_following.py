@@ -82,3 +82,22 @@ def test_robots_parked_one_behind_the_other_are_passed_together():
 def test_slow_fraction_is_checked():
     with pytest.raises(Exception, match="slow_fraction"):
         TrafficConfig(slow_fraction=1.5)
+
+
+def test_the_leader_is_passable_only_when_standing_or_slow_on_its_own_side_clear_or_not():
+    broken = moving(1.25, speed_mps=0.0, still_s=CONFIG.pass_after_still_s, driving=False)
+    cases = {
+        "moving": (moving(1.25), False),
+        "held": (moving(1.25, speed_mps=0.0, still_s=60.0, held="queue"), False),
+        "broken": (broken, True),
+        "slow": (moving(1.25, speed_mps=0.04, slow_s=CONFIG.pass_after_slow_s), True),
+    }
+    for name, (lead, passable) in cases.items():
+        advice = advise("a", {"a": moving(1.0), "b": lead}, LOOP_M, CONFIG)
+        assert advice.passable is passable and advice.may_pass is passable, name
+    # another robot passing beside: no pass now, but the leader stays passable (a pass under
+    # way is finished, not given up)
+    busy = {"a": moving(1.0), "b": broken, "c": moving(1.1, d_m=0.13)}
+    advice = advise("a", busy, LOOP_M, CONFIG)
+    assert advice.passable and not advice.may_pass and "c is passing" in advice.reason
+    assert advise("a", {"a": moving(1.0)}, LOOP_M, CONFIG).passable  # no leader: obstacles

@@ -183,3 +183,28 @@ def test_permits_as_a_bus_service(manager, clock):
     assert future.result().granted
     assert manager.decisions[-1][1:5] == ("amiro1", "enter_spur", 2001, True)
     assert math.isfinite(manager.decisions[-1][0])
+
+
+def test_a_robot_coming_up_to_the_loop_at_full_speed_is_followed_not_passed_as_slow(
+    manager, clock
+):
+    # amiro2 drives up towards the loop (across it, as a robot leaving a spur does) at the
+    # nominal 0.1 m/s: its speed along the loop is about 0, but it is not slow (the oval's
+    # 6.5 mm order: amiro1 passed a robot merging in front of it, then ran beside it at 49 mm
+    # when it drove off at full speed). amiro3 creeps along the loop at 0.04 m/s: slow.
+    from auranav.planning.messages import PlanState
+
+    for robot in ("amiro1", "amiro2", "amiro3"):
+        state = PlanState(robot, "navigate_to_descent", 0, 1, "", -1, -1, -1, "", "", 0.0)
+        manager._on_plan_state(state)
+    for step in range(33):
+        t = 0.1 * step
+        manager.update_pose("amiro1", (2.30 + 0.1 * t, LOOP_Y))
+        manager.update_pose("amiro2", (2.75, LOOP_Y - 0.30 + 0.1 * t))
+        manager.update_pose("amiro3", (0.50 + 0.04 * t, LOOP_Y))
+        later(clock, 0.1)
+    motions = manager.motions()
+    assert motions["amiro2"].slow_s == 0.0 and abs(motions["amiro2"].speed_mps) < 0.01
+    assert motions["amiro3"].slow_s >= TrafficConfig().pass_after_slow_s
+    advice = manager.advice()["amiro1"]
+    assert advice.leader == "amiro2" and not advice.may_pass, advice

@@ -286,3 +286,52 @@ def test_at_the_balance_of_eq_6_1_the_committed_side_still_pushes(rig, preset, p
     else:
         assert abs(out[-1].y_mps) < 0.02 * av.alphas_mps[3]
         assert schema.feedback_message == "deflecting"
+
+
+@pytest.mark.parametrize(("leader_passable", "gives_up"), [(True, False), (False, True)])
+def test_a_pass_is_given_up_when_the_robot_passed_drives_off_at_speed(
+    rig, leader_passable, gives_up
+):
+    # the 15-robot run's amiro7: allowed to pass amiro3 while it merged (slow for a moment), it
+    # committed to a side; amiro3 then drove at full speed and amiro7 ran beside it 40 mm off
+    # its line into the next curve, out of the band. A pass of a leader no longer passable is
+    # given up (the robot falls in behind it); one of a leader still passable is finished.
+    from auranav.amiro.ring_sensor import ring_ticks_at
+    from auranav.bus.messages import Feedback
+    from auranav.schemas.traffic_advice import (
+        FOLLOW_SENDER,
+        TrafficAdvice,
+        traffic_advice_topic,
+    )
+
+    cfg = SchemaConfig.preset("default")
+    feedback = rig.capture(topics.feedback(ROBOT), Feedback)
+    schema = AvoidObstacle(ROBOT, cfg)
+    schema.attach(rig.bus)
+    schema.start()
+    near = ring_ticks_at(0.06)
+
+    def advise(t: float, may_pass: bool, passable: bool) -> None:
+        advice = TrafficAdvice(ROBOT, "amiro2", 0.06, 0.1, may_pass, "test", t, passable)
+        rig.publish(traffic_advice_topic(ROBOT), TrafficAdvice, advice)
+
+    rig.at(0.0)
+    advise(0.0, True, True)
+    rig.pose(0.5, 0.5, 0.0)
+    rig.ring([0, 0, 0, near, near + 40, 0, 0, 0])
+    assert rig.tick(schema) is Status.RUNNING
+    assert schema._side.side != 0.0  # committed: a pass is under way
+    rig.at(0.1)
+    advise(0.1, False, leader_passable)  # amiro2 now drives at speed / still stands
+    rig.pose(0.51, 0.5, 0.0)
+    rig.ring([0, 0, 0, near, near + 40, 0, 0, 0])
+    assert rig.tick(schema) is Status.RUNNING
+    follows = [f.factor for f in feedback if f.sender == FOLLOW_SENDER]
+    if gives_up:
+        assert schema._side.side == 0.0 and schema.following == "amiro2"
+        assert follows and follows[-1] < 1.0  # falls in behind: slowed by the gap
+        assert schema.output is None  # no vector round it any more
+    else:
+        assert schema._side.side != 0.0 and schema.following == ""
+        assert not follows or follows[-1] == 1.0
+        assert schema.output is not None  # still steering round it

@@ -46,8 +46,9 @@ class LoopMotion:
     still_s : float
         How long it has stood still (0 while moving), seconds.
     slow_s : float
-        How long it has driven slower than ``slow_fraction`` of the nominal speed while its
-        plan runs (0 otherwise), seconds.
+        How long it has driven slower than ``slow_fraction`` of the nominal speed over the
+        ground while its plan runs (0 otherwise), seconds. Over the ground, not along the loop:
+        a robot coming up a spur to merge moves at full speed across the loop.
     driving : bool
         True while it has a plan running.
     held : str
@@ -79,6 +80,11 @@ class Advice:
         Whether what stands ahead may be overtaken now.
     reason : str
         Why, for humans.
+    passable : bool
+        Whether the leader itself may be passed (it stood still or drove slowly on its own
+        for the set time, and is not held or queued; True without a leader); ``may_pass`` adds
+        that the passing side is clear. A pass under way of a leader that is no longer
+        passable (it drives off at speed, or is held) is given up: the robot falls in behind.
     """
 
     leader: str
@@ -86,6 +92,7 @@ class Advice:
     leader_speed_mps: float
     may_pass: bool
     reason: str
+    passable: bool = False
 
 
 def ahead_m(s_from: float, s_to: float, length_m: float) -> float:
@@ -155,7 +162,7 @@ def advise(
             robot, "", me.s_m + config.follow_lookahead_m, motions, length_m, config
         )
         gap = config.follow_lookahead_m
-        return Advice("", gap, 0.0, clear == "", clear or "no robot ahead")
+        return Advice("", gap, 0.0, clear == "", clear or "no robot ahead", passable=True)
     lead = motions[leader]
     gap = max(0.0, distance - config.body_diameter_m)
     following = Advice(leader, gap, lead.speed_mps, False, f"following {leader}")
@@ -184,8 +191,8 @@ def advise(
         return following
     clear = _side_clear(robot, leader, motions[last].s_m, motions, length_m, config, last)
     if clear:
-        return Advice(leader, gap, lead.speed_mps, False, f"{why}, but {clear}")
-    return Advice(leader, gap, lead.speed_mps, True, f"passing: {why}")
+        return Advice(leader, gap, lead.speed_mps, False, f"{why}, but {clear}", passable=True)
+    return Advice(leader, gap, lead.speed_mps, True, f"passing: {why}", passable=True)
 
 
 def _side_clear(

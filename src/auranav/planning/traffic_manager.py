@@ -80,8 +80,8 @@ class _Seen:
     s_m: float = 0.0
     d_m: float = 0.0
     unwrapped_m: float = 0.0
-    track: deque[tuple[float, float]] = field(default_factory=deque)
-    """Recent (time, unwrapped arc length) samples, ``SPEED_WINDOW_S`` long."""
+    track: deque[tuple[float, float, tuple[float, float]]] = field(default_factory=deque)
+    """Recent (time, unwrapped arc length, position) samples, ``SPEED_WINDOW_S`` long."""
     slow_since_s: float | None = None
     heading_rad: float = 0.0
 
@@ -89,8 +89,19 @@ class _Seen:
         """Speed along the loop over the recent track (0 with one sample)."""
         if len(self.track) < 2:
             return 0.0
-        (t0, s0), (t1, s1) = self.track[0], self.track[-1]
+        (t0, s0, _), (t1, s1, _) = self.track[0], self.track[-1]
         return (s1 - s0) / (t1 - t0) if t1 > t0 else 0.0
+
+    def ground_speed_mps(self) -> float:
+        """Speed over the ground, any direction (0 with one sample).
+
+        The chord of the recent track over its time. A robot driving up a spur towards the
+        loop, or across it, moves at its full speed while its speed along the loop is about 0.
+        """
+        if len(self.track) < 2:
+            return 0.0
+        (t0, _, p0), (t1, _, p1) = self.track[0], self.track[-1]
+        return math.dist(p0, p1) / (t1 - t0) if t1 > t0 else 0.0
 
 
 class TrafficManager:
@@ -202,11 +213,13 @@ class TrafficManager:
             step = (s_m - seen.s_m + length / 2) % length - length / 2
             seen.position_m, seen.s_m, seen.d_m = position_m, s_m, d_m
             seen.unwrapped_m += step
-        seen.track.append((now, seen.unwrapped_m))
+        seen.track.append((now, seen.unwrapped_m, position_m))
         while len(seen.track) > 2 and now - seen.track[1][0] >= SPEED_WINDOW_S:
             seen.track.popleft()
+        # slow is judged by the speed over the ground: a robot coming up a spur to merge drives
+        # at full speed while its speed along the loop is about 0 (it is followed, not passed)
         slow = self.config.slow_fraction * self.config.nominal_speed_mps
-        if seen.speed_mps() < slow and self.driving(robot):
+        if seen.ground_speed_mps() < slow and self.driving(robot):
             if seen.slow_since_s is None:
                 seen.slow_since_s = now
         else:
@@ -272,6 +285,7 @@ class TrafficManager:
                 advice = replace(
                     advice,
                     may_pass=True,
+                    passable=True,
                     reason=f"passing to resolve a wait-for cycle: {advice.reason}",
                 )
             out[name] = advice
@@ -294,6 +308,7 @@ class TrafficManager:
                     advice.may_pass,
                     advice.reason,
                     now,
+                    advice.passable,
                 )
             )
 

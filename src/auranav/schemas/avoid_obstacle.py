@@ -37,7 +37,9 @@ car-following (``follow``)
     While the advice forbids a pass and no pass is under way (no side committed), the schema
     emits no vector and scales every schema's output through ``/R/feedback`` (sender
     ``following``) by a factor from the gap (the nearer of the front pair's reading and the
-    advice's gap): the robot follows at a headway and stands behind a robot that stands.
+    advice's gap): the robot follows at a headway and stands behind a robot that stands. A pass
+    under way whose leader the advice no longer calls passable (it drove off at speed, or is
+    held) is given up: the robot falls in behind it.
     With a pass allowed, or without an advice (no traffic manager), it steers round as below.
 
 Guard and blocked test live here rather than as a stop-only wait-for-obstacle in the transit
@@ -132,12 +134,25 @@ class AvoidObstacle(MotorSchema):
         self._feedback.publish(Feedback(FOLLOW_SENDER, None, factor, self.now_s()))
 
     def _follow_advice(self) -> TrafficAdvice | None:
-        """Return the advice to follow under, None when the robot may steer round."""
+        """Return the advice to follow under, None when the robot may steer round.
+
+        A pass under way is finished, unless the robot it passes is still the leader (not yet
+        drawn level: within a lane's width of its line) and no longer passable: it drove off
+        at speed (a robot merging or starting from a stop is slow only for a moment) or is
+        held. Then the pass is given up and the robot falls in behind it; otherwise it would
+        run beside a robot as fast as itself, off its line, into the next curve.
+        """
         cfg = self.config.avoid_obstacle
-        if not cfg.follow or self._side.side != 0.0:
-            return None  # no car-following, or a pass is under way: finish it
+        if not cfg.follow:
+            return None
         advice = self._advice.fresh(cfg.advice_max_age_s)
-        if advice is None or advice.may_pass:
+        if advice is None:
+            return None
+        if self._side.side != 0.0:
+            if advice.leader == NO_LEADER or advice.leader_passable:
+                return None  # a pass is under way: finish it
+            self._side.reset()  # the robot passed became traffic: fall in behind it
+        if advice.may_pass:
             return None
         return advice
 

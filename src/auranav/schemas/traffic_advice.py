@@ -44,6 +44,11 @@ class TrafficAdvice(Message):
         Why, for humans.
     stamp_s : float
         Bus time of the advice, in seconds.
+    leader_passable : bool
+        True: the leader itself may be passed (it stood still or drove slowly on its own for
+        the set time; True without a leader), whether or not the side is clear now. False: the
+        leader is traffic (moving at speed, held or queued): a pass of it that is under way is
+        given up, and the robot falls in behind it.
     """
 
     TYPE_NAME: ClassVar[str] = "schemas.TrafficAdvice"
@@ -54,6 +59,7 @@ class TrafficAdvice(Message):
     may_pass: bool
     reason: str
     stamp_s: float
+    leader_passable: bool = True
 
 
 def traffic_advice_topic(robot: str) -> str:
