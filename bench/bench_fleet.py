@@ -96,6 +96,17 @@ def _run(world: str, spec: RunSpec, checkout: Checkout, timeout_s: float) -> Row
         return Row(world, spec.robots, spec.seed, None, str(error))
     row = Row(world, spec.robots, spec.seed, result)
     _print_row(row)
+    for order in result.orders:
+        if order.status != "succeeded":
+            why = order.reason or "no reason given"
+            print(f"    {order.robot} -> {order.to}: {order.status}: {why}", flush=True)
+    for order in result.orders:
+        if order.mean_xte_mm is not None and order.mean_xte_mm > XTE_TARGET_MM:
+            print(
+                f"    {order.robot} -> {order.to}: mean xte {order.mean_xte_mm:.2f} mm "
+                f"(max {order.max_xte_mm or 0.0:.0f} mm), above {XTE_TARGET_MM} mm",
+                flush=True,
+            )
     return row
 
 

@@ -249,6 +249,8 @@ class OrderOutcome:
     max_xte_mm: float | None
     duration_s: float | None
     drawn_xte_mm: float | None = None
+    reason: str = ""
+    """Why the order failed ("" when it succeeded, or from a checkout that does not say)."""
 
 
 @dataclass(frozen=True)
@@ -543,6 +545,7 @@ def _child(spec: RunSpec) -> dict[str, Any]:
                         finite(o.max_xte_mm),
                         finite(o.end_s - o.start_s),
                         along,
+                        str(getattr(o, "reason", "") or ""),
                     )
                 )
                 for o, along in zip(summary.orders, drawn, strict=True)
