@@ -2,15 +2,21 @@
 
 Skipped with the reason when Debian's ROS 1 is not installed (``.ci/run`` installs it).
 Every process is a :class:`~auranav.runtime.processes.ManagedProcess` in its own process
-group, stopped by the fixture whatever happened. Generous timeouts: CI shares two cores.
+group, started through :meth:`RosMaster.start_process`: the ``ros_master`` fixture's finalizer
+stops (SIGTERM, then SIGKILL to the whole group) every one of them, then the roscore, whatever
+happened: a test that fails half-way, even in a helper's READY wait, leaves nothing running.
+Generous timeouts: CI shares two cores.
 """
 
 from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
+import signal
 import socket
+import subprocess
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -53,6 +59,8 @@ class RosMaster:
             "AURANAV_ROS_MSG_CACHE": str(home / "msgs"),
         }
         self._msgs_dir: str | None = None
+        self.children: list[ManagedProcess] = []
+        """Every process started through :meth:`start_process` (stopped by :meth:`close`)."""
         self.process = ManagedProcess(
             "roscore",
             ["roscore", "-p", str(self.port)],
@@ -64,6 +72,26 @@ class RosMaster:
         self.process.start()
         self.process.wait_for_line("started core service", START_TIMEOUT_S)
         return self
+
+    def start_process(
+        self,
+        name: str,
+        argv: list[str],
+        directory: Path,
+        *,
+        env: dict[str, str] | None = None,
+        nice: int | None = None,
+    ) -> ManagedProcess:
+        """Start a child (logged to ``directory/NAME.log``) that :meth:`close` stops for sure."""
+        process = ManagedProcess(
+            name,
+            argv,
+            env=self.env if env is None else env,
+            log_path=directory / f"{name}.log",
+            nice=nice,
+        )
+        self.children.append(process)
+        return process.start()
 
     def python_env(self) -> dict[str, str]:
         """The environment of a plain rospy node (auranav_msgs on PYTHONPATH)."""
@@ -85,44 +113,111 @@ class RosMaster:
         return done.stdout
 
     def close(self) -> None:
-        self.process.stop()
+        """Stop every child (newest first: clients before the bridge), then the roscore."""
+        try:
+            for child in reversed(self.children):
+                child.stop()
+                kill_group(child)
+        finally:
+            self.process.stop()
+            kill_group(self.process)
 
 
-@pytest.fixture
-def ros_master(tmp_path: Path) -> Iterator[RosMaster]:
-    master = RosMaster(tmp_path / "ros").start()
+def kill_group(process: ManagedProcess) -> None:
+    """SIGKILL whatever is left of a stopped child's process group (its own children)."""
+    if process.pid is None:
+        return
     try:
-        yield master
+        os.killpg(process.pid, signal.SIGKILL)
+    except (ProcessLookupError, PermissionError):
+        pass  # the group is gone
+
+
+def running_master(home: Path) -> Iterator[RosMaster]:
+    """Yield a started roscore; stop it and every child started through it, whatever happens."""
+    master = RosMaster(home)
+    try:
+        yield master.start()
     finally:
         master.close()
 
 
-def bridge_process(master: RosMaster, directory: Path, *args: str) -> ManagedProcess:
+@pytest.fixture
+def ros_master(tmp_path: Path) -> Iterator[RosMaster]:
+    yield from running_master(tmp_path / "ros")
+
+
+def bridge_process(
+    master: RosMaster, directory: Path, *args: str, nice: int | None = None
+) -> ManagedProcess:
     """Start ``auranav ros bridge ARGS`` and wait for its READY line."""
-    process = ManagedProcess(
-        "bridge",
-        auranav_command("ros", "bridge", *args),
-        env=master.env,
-        log_path=directory / "bridge.log",
+    process = master.start_process(
+        "bridge", auranav_command("ros", "bridge", *args), directory, nice=nice
     )
-    process.start()
-    try:
-        process.wait_for_line(r"^READY ros_bridge", START_TIMEOUT_S)
-    except Exception:
-        process.stop()
-        raise
+    process.wait_for_line(r"^READY ros_bridge", START_TIMEOUT_S)
     return process
 
 
 def ros_node(master: RosMaster, directory: Path, script: str, *args: str) -> ManagedProcess:
     """Start one of the plain rospy scripts of ``nodes/`` under Debian's Python."""
-    env = master.python_env()
-    return ManagedProcess(
-        script,
+    return master.start_process(
+        Path(script).stem,
         [DEBIAN_PYTHON, str(NODES / script), *args],
-        env=env,
-        log_path=directory / f"{Path(script).stem}.log",
-    ).start()
+        directory,
+        env=master.python_env(),
+    )
+
+
+ROBOT = "amiro1"
+TOPIC_TYPES = {
+    f"/{ROBOT}/cmd_vel": "geometry_msgs/Twist",
+    f"/{ROBOT}/odom": "nav_msgs/Odometry",
+    f"/{ROBOT}/pose": "geometry_msgs/PoseStamped",
+    f"/{ROBOT}/proximity_ring/values": "std_msgs/UInt16MultiArray",
+    f"/{ROBOT}/proximity_floor/values": "std_msgs/UInt16MultiArray",
+    f"/{ROBOT}/rfid_tag_list": "std_msgs/UInt32MultiArray",
+    f"/{ROBOT}/plan_state": "auranav_msgs/PlanState",
+    f"/{ROBOT}/call_move_to_target/goal": "auranav_msgs/LegSchemaActionGoal",
+    f"/{ROBOT}/call_move_robot/goal": "auranav_msgs/SchemaActionGoal",
+    "/clock": "rosgraph_msgs/Clock",
+    "/tf": "tf2_msgs/TFMessage",
+}
+
+
+def rostopic(master: RosMaster, *args: str) -> str:
+    """Return what ``rostopic ARGS`` prints."""
+    done = subprocess.run(
+        ["rostopic", *args],
+        env={**os.environ, **master.python_env()},
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=True,
+    )
+    return done.stdout
+
+
+def published_types(listing: str) -> dict[str, str]:
+    """Topic -> type of the topics `rostopic list -v` lists (published and subscribed)."""
+    found = {}
+    for line in listing.splitlines():
+        match = re.match(r"\s*\* (\S+) \[(\S+)\]", line)
+        if match:
+            found[match.group(1)] = match.group(2)
+    return found
+
+
+def rosservice_list(master: RosMaster) -> set[str]:
+    """Return the services ``rosservice list`` names."""
+    done = subprocess.run(
+        ["rosservice", "list"],
+        env={**os.environ, **master.env},
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=True,
+    )
+    return set(done.stdout.split())
 
 
 def json_line(process: ManagedProcess, timeout_s: float) -> dict:

@@ -26,13 +26,12 @@ def robot_node(master: RosMaster, directory: Path, *flags: str) -> ManagedProces
     """The ROS robot, under auranav's interpreter (it needs the sensor models)."""
     import sys
 
-    process = ManagedProcess(
+    process = master.start_process(
         "robot_node",
         [sys.executable, str(Path(__file__).parent / "nodes" / "robot_node.py"), SCENARIO, ROBOT]
         + list(flags),
-        env=master.env,
-        log_path=directory / "robot_node.log",
-    ).start()
+        directory,
+    )
     process.wait_for_line("^READY robot_node", 180)
     return process
 

@@ -7,54 +7,25 @@ ROS time, which is the fleet's ``/clock``: they do not depend on how loaded the 
 
 from __future__ import annotations
 
-import os
-import re
-import subprocess
 from pathlib import Path
 
 import pytest
-from ros_harness import RosMaster, bridge_process, json_line, requires_ros, ros_node
+from ros_harness import (
+    ROBOT,
+    TOPIC_TYPES,
+    RosMaster,
+    bridge_process,
+    json_line,
+    published_types,
+    requires_ros,
+    ros_node,
+    rosservice_list,
+    rostopic,
+)
 
 from auranav.sim.config import SimConfig
 
 pytestmark = [pytest.mark.slow, requires_ros]
-
-ROBOT = "amiro1"
-TOPIC_TYPES = {
-    f"/{ROBOT}/cmd_vel": "geometry_msgs/Twist",
-    f"/{ROBOT}/odom": "nav_msgs/Odometry",
-    f"/{ROBOT}/pose": "geometry_msgs/PoseStamped",
-    f"/{ROBOT}/proximity_ring/values": "std_msgs/UInt16MultiArray",
-    f"/{ROBOT}/proximity_floor/values": "std_msgs/UInt16MultiArray",
-    f"/{ROBOT}/rfid_tag_list": "std_msgs/UInt32MultiArray",
-    f"/{ROBOT}/plan_state": "auranav_msgs/PlanState",
-    f"/{ROBOT}/call_move_to_target/goal": "auranav_msgs/LegSchemaActionGoal",
-    f"/{ROBOT}/call_move_robot/goal": "auranav_msgs/SchemaActionGoal",
-    "/clock": "rosgraph_msgs/Clock",
-    "/tf": "tf2_msgs/TFMessage",
-}
-
-
-def rostopic(master: RosMaster, *args: str) -> str:
-    done = subprocess.run(
-        ["rostopic", *args],
-        env={**os.environ, **master.python_env()},
-        capture_output=True,
-        text=True,
-        timeout=120,
-        check=True,
-    )
-    return done.stdout
-
-
-def published_types(listing: str) -> dict[str, str]:
-    """Topic -> type of the topics `rostopic list -v` lists (published and subscribed)."""
-    found = {}
-    for line in listing.splitlines():
-        match = re.match(r"\s*\* (\S+) \[(\S+)\]", line)
-        if match:
-            found[match.group(1)] = match.group(2)
-    return found
 
 
 def test_topics_types_rates_and_frames(ros_master: RosMaster, tmp_path: Path) -> None:
@@ -63,15 +34,9 @@ def test_topics_types_rates_and_frames(ros_master: RosMaster, tmp_path: Path) ->
         published = published_types(rostopic(ros_master, "list", "-v"))
         for topic, kind in TOPIC_TYPES.items():
             assert published.get(topic) == kind, (topic, published.get(topic))
-        services = subprocess.run(
-            ["rosservice", "list"],
-            env={**os.environ, **ros_master.env},
-            capture_output=True,
-            text=True,
-            timeout=120,
-            check=True,
-        ).stdout.split()
-        assert {"/mission/submit", "/mission/status", "/mission/cancel"} <= set(services)
+        assert {"/mission/submit", "/mission/status", "/mission/cancel"} <= rosservice_list(
+            ros_master
+        )
         probe = ros_node(ros_master, tmp_path, "topic_probe.py", ROBOT, "1.0", "10.0")
         report = json_line(probe, timeout_s=240)
     finally:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from auranav.commands.zenoh_options import add_zenoh_arguments, zenoh_settings
 from auranav.errors import UsageError
 
 
@@ -27,11 +28,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     b = sub.add_parser(
         "bridge",
         help="run the bridge between an auranav fleet and a ROS master",
-        description="Mode sim: the scenario's simulated fleet runs here and appears in ROS as "
-        "the AMiRo driver presents it (/R/cmd_vel, /R/odom + tf, /R/pose, ring, floor, RFID, "
-        "/R/call_<schema> actions, /mission/submit|status services, /clock). Mode robot: "
-        "auranav's controllers and planners drive robots that live in ROS (cmd_vel, odom, "
-        "sensors, map pose). Stops on SIGTERM or Ctrl-C.",
+        description="Mode sim: auranav's simulated fleet appears in ROS as the AMiRo driver "
+        "presents it (/R/cmd_vel, /R/odom + tf, /R/pose, ring, floor, RFID, /R/call_<schema> "
+        "actions, /mission/submit|status|cancel services, /clock). Mode robot: auranav's "
+        "controllers and planners drive robots that live in ROS (cmd_vel, odom, sensors, map "
+        "pose). With --attach (implied by --hub or --zenoh-config) the fleet is one running "
+        "over zenoh (auranav launch / auranav node) and the bridge joins it; without, the "
+        "bridge hosts the scenario's fleet in its own process. Stops on SIGTERM or Ctrl-C.",
     )
     b.add_argument("--mode", choices=("sim", "robot"), default="sim", help="sim (default) or robot")
     b.add_argument("--scenario", default="default", help="built-in scenario or YAML file")
@@ -42,7 +45,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     )
     b.add_argument("--seed", type=int, metavar="S", help="override the scenario's seed")
     b.add_argument(
-        "--speed", type=float, default=1.0, help="mode sim: simulated seconds per real second (1)"
+        "--speed",
+        type=float,
+        default=1.0,
+        help="simulated seconds per real second (1); attached: the fleet's speed factor",
     )
     b.add_argument(
         "--no-rfid",
@@ -55,8 +61,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
         default="topic",
         help="mode robot: map pose from /R/pose (PoseStamped) or tf map -> R/base_link",
     )
+    b.add_argument(
+        "--attach",
+        action="store_true",
+        help="join the fleet running over zenoh (its hub: --hub, $AURANAV_ZENOH_HUB or "
+        "tcp/127.0.0.1:7477) instead of hosting one here; --scenario, --robots, --seed and "
+        "--speed must be the fleet's",
+    )
     b.add_argument("--quiet", action="store_true", help="log warnings only")
-    b.set_defaults(handler=run_bridge)
+    add_zenoh_arguments(b)
+    b.set_defaults(handler=run_bridge_command)
     m = sub.add_parser(
         "msgs",
         help="generate auranav_msgs for rospy and print the directory to put on PYTHONPATH",
@@ -78,7 +92,7 @@ def _robots(text: str | None) -> tuple[tuple[str, ...], int | None]:
     return tuple(r.strip() for r in text.split(",") if r.strip()), None
 
 
-def run_bridge(args: argparse.Namespace) -> int:
+def run_bridge_command(args: argparse.Namespace) -> int:
     """Run the bridge until SIGTERM/SIGINT.
 
     Parameters
@@ -93,7 +107,7 @@ def run_bridge(args: argparse.Namespace) -> int:
     """
     import logging
 
-    from auranav.ros.bridge_process import BridgeSpec, run_robot_bridge, run_sim_bridge
+    from auranav.ros.bridge_process import BridgeSpec, run_bridge
     from auranav.runtime.node_host import configure_logging
 
     configure_logging(logging.WARNING if args.quiet else logging.INFO)
@@ -107,10 +121,9 @@ def run_bridge(args: argparse.Namespace) -> int:
         seed=args.seed,
         rfid=not args.no_rfid,
         pose_source=args.pose_source,
+        attach=args.attach or bool(args.hub or args.zenoh_config),
     )
-    if spec.mode == "sim":
-        return run_sim_bridge(spec)
-    return run_robot_bridge(spec)
+    return run_bridge(spec, zenoh_settings(args) if spec.attach else None)
 
 
 def run_msgs(args: argparse.Namespace) -> int:

@@ -1,19 +1,33 @@
-"""The ``auranav ros bridge`` process: a ROS 1 node beside an auranav fleet.
+"""The ``auranav ros bridge`` process: a ROS 1 node between an auranav fleet and a ROS master.
 
-Mode ``sim`` (:func:`run_sim_bridge`): the scenario's fleet runs in this process (simulator,
-schema controllers, plan sequencers, mission planner, on a simulated clock paced to the wall
-clock times ``speed``) and appears in ROS (:class:`~auranav.ros.sim_bridge.SimBridge`), with
-``/use_sim_time`` set and the fleet's clock on ``/clock``. It takes no orders of its own: ROS
-clients submit them (``/mission/submit``) or drive the schemas (``/R/call_<schema>``).
+Two questions decide what one bridge process runs: the **mode** (what lives in ROS) and **where
+the fleet lives** (:class:`BridgeHost`).
 
-Mode ``robot`` (:func:`run_robot_bridge`): auranav's schema controllers, plan sequencers and
-mission planner run here on the wall clock and drive robots that live in ROS
-(:class:`~auranav.ros.robot_bridge.RobotBridge`).
+- Mode ``sim``: auranav's simulated robots appear in ROS
+  (:class:`~auranav.ros.sim_bridge.SimBridge`), with ``/use_sim_time`` set and the fleet's
+  clock on ``/clock``. The bridge takes no orders of its own: ROS clients submit them
+  (``/mission/submit``) or drive the schemas (``/R/call_<schema>``).
+- Mode ``robot``: auranav's schema controllers and plan sequencers drive robots that live in
+  ROS (:class:`~auranav.ros.robot_bridge.RobotBridge`); on SIGTERM the last thing the bridge
+  does on the ROS side is a zero Twist to every robot.
+- **Attached** (``--attach``, :func:`zenoh_host`): the fleet runs over zenoh, each component an
+  ``auranav node`` process (``auranav launch``); the bridge is one more member of that zenoh
+  network (node ``ros_bridge``, liveliness token ``_fleet/ros_bridge``) and translates between
+  the fleet's zenoh topics, actions and services (DESIGN.md's names, the runtime's codec) and
+  ROS. Mode sim: the fleet's ``sim`` node is the simulator; mode robot: the fleet has no sim
+  node and the bridge publishes the ROS robots' sensors on zenoh for its ``controller`` and
+  ``planner``/``sequencer`` nodes. ``/clock`` is then the fleet's wall clock (the machine's
+  monotonic clock times ``speed``, the stamps of every node).
+- **In-process** (the default): the bridge hosts the fleet itself, for a fleet of one process:
+  mode sim the scenario's simulator, schema controllers, plan sequencers and mission planner
+  (:func:`fleet_host`, a simulated clock paced to the wall clock times ``speed``); mode robot
+  the controllers, sequencers and planner without a simulator (:func:`robot_stack_host`, the
+  wall clock).
 
 Loopback by default: the ROS master is ``$ROS_MASTER_URI`` or ``http://127.0.0.1:11311`` and
-this node advertises ``$ROS_IP`` or ``127.0.0.1`` (ROS 1 has no authentication). SIGTERM or
-SIGINT stops the process; in mode robot the last thing it does on the ROS side is a zero Twist
-to every robot. It prints ``READY ros_bridge pid N`` once it serves.
+this node advertises ``$ROS_IP`` or ``127.0.0.1`` (ROS 1 has no authentication); zenoh as every
+fleet command (``--hub``, default ``tcp/127.0.0.1:7477``). SIGTERM or SIGINT stops the process.
+It prints ``READY ros_bridge pid N`` once it serves.
 """
 
 from __future__ import annotations
@@ -25,6 +39,7 @@ import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
+from functools import partial
 from types import FrameType
 from typing import Any
 
@@ -32,6 +47,7 @@ from auranav.errors import InputError
 from auranav.ros.debian_ros import module
 from auranav.ros.mapping import RosMapping, TimeMap
 from auranav.ros.ros_modules import load_ros_modules
+from auranav.ros.schema_actions import ACCEPT_TIMEOUT_S
 
 DEFAULT_MASTER_URI = "http://127.0.0.1:11311"
 """The ROS master auranav talks to unless ``$ROS_MASTER_URI`` says otherwise."""
@@ -43,6 +59,8 @@ PACE_SLEEP_S = 0.002
 """Real seconds the paced loop sleeps between catching up with the wall clock."""
 MODES = ("sim", "robot")
 """The modes of the bridge."""
+BRIDGE_NODE = "ros_bridge"
+"""The bridge's node name on the bus (zenoh sender, liveliness token ``_fleet/ros_bridge``)."""
 
 _log = logging.getLogger(__name__)
 
@@ -71,6 +89,9 @@ class BridgeSpec:
     pose_source : str
         Mode robot: ``topic`` (``/R/pose``, geometry_msgs/PoseStamped in ``map``) or ``tf``
         (the transform ``map`` -> ``R/base_link``).
+    attach : bool
+        Join a fleet running over zenoh instead of hosting one here; ``speed`` is then the
+        fleet's wall-clock speed factor (as ``auranav node --speed``).
     """
 
     mode: str
@@ -81,6 +102,7 @@ class BridgeSpec:
     seed: int | None = None
     rfid: bool = True
     pose_source: str = "topic"
+    attach: bool = False
 
     def __post_init__(self) -> None:
         if self.mode not in MODES:
@@ -190,54 +212,134 @@ def init_ros_node(use_sim_time: bool) -> tuple[Any, Any]:
     return rospy, actionlib
 
 
-def run_sim_bridge(spec: BridgeSpec, *, ready: Callable[[], None] | None = None) -> int:
-    """Run mode sim until SIGTERM/SIGINT.
+@dataclass
+class BridgeHost:
+    """Where the bridged fleet lives: its bus and executor, how to run them, how to end.
+
+    Parameters
+    ----------
+    bus : Bus
+        The bus the bridge joins (in-process, or this process's member of the zenoh network).
+    executor : Executor
+        The executor of that bus (the bridge adds its jobs).
+    spin : callable
+        ``spin(stop)`` runs the executor until the event ``stop`` is set.
+    close : callable
+        Releases what the host opened (the zenoh session), after the bridge closed.
+    where : str
+        What the host is, for the log.
+    accept_timeout_s : float
+        Bus seconds the schema controller gets to accept a goal sent from ROS.
+    """
+
+    bus: Any
+    executor: Any
+    spin: Callable[[threading.Event], None]
+    close: Callable[[], None]
+    where: str
+    accept_timeout_s: float = ACCEPT_TIMEOUT_S
+
+
+def fleet_host(spec: BridgeSpec, scenario: Any) -> BridgeHost:
+    """Host mode sim's fleet here: the scenario's whole stack on a paced simulated clock.
 
     Parameters
     ----------
     spec : BridgeSpec
-        What to run.
-    ready : callable or None
-        Called once the bridge serves (default: print the READY line).
+        ``speed``: simulated seconds per real second.
+    scenario : Scenario
+        The scenario (without orders: ROS clients give them).
 
     Returns
     -------
-    int
-        Exit code 0.
+    BridgeHost
     """
     from auranav.planning.mission_planner import serve_mission_planner
-    from auranav.ros.sim_bridge import SimBridge
     from auranav.scenario.runner import FleetRun
 
-    scenario = spec.load_scenario()
-    robots = spec.bridged_robots(scenario)
-    ros = load_ros_modules()
     fleet = FleetRun(scenario)
     bus, executor = fleet.rig.bus, fleet.rig.executor
     for job in executor.jobs:  # robots without orders stand still: ROS clients decide
         if job.name == "parking":
             executor.remove(job)
     serve_mission_planner(bus, fleet.mission)
-    stop = StopFlag()
-    stop.install()
-    try:
-        rospy, actionlib = init_ros_node(use_sim_time=True)
-        bridge = SimBridge(bus, robots, RosMapping(ros, TimeMap(0.0)), rospy, actionlib)
-        bridge.add_to(executor)
-        bridge.publish_clock()
-        (ready or _print_ready)()
-        _log.info(
-            "ROS bridge (sim): %s at %g x real time, master %s",
-            ", ".join(robots),
-            spec.speed,
-            os.environ["ROS_MASTER_URI"],
-        )
-        pace(executor, spec.speed, stop.event)
-        bridge.close()
-        rospy.signal_shutdown("auranav bridge stopped")
-    finally:
-        stop.restore()
-    return 0
+    return BridgeHost(
+        bus,
+        executor,
+        lambda stop: pace(executor, spec.speed, stop),
+        lambda: None,
+        f"in-process simulator at {spec.speed:g} x real time",
+    )
+
+
+def robot_stack_host(scenario: Any, robots: tuple[str, ...]) -> BridgeHost:
+    """Host mode robot's controllers, sequencers and planner here, on the wall clock.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        World, robots and preset.
+    robots : tuple of str
+        The robots driven.
+
+    Returns
+    -------
+    BridgeHost
+    """
+    from auranav.ros.robot_stack import RobotStack
+
+    stack = RobotStack(scenario, robots)
+    return BridgeHost(
+        stack.bus,
+        stack.executor,
+        partial(spin_wall_clock, stack.executor),
+        lambda: None,
+        "in-process controllers and planner",
+    )
+
+
+def zenoh_host(spec: BridgeSpec, settings: Any) -> BridgeHost:
+    """Join a fleet running over zenoh as node :data:`BRIDGE_NODE` (``--attach``).
+
+    Parameters
+    ----------
+    spec : BridgeSpec
+        ``speed``: the fleet's wall-clock speed factor.
+    settings : ZenohSettings
+        How to reach the fleet's hub.
+
+    Returns
+    -------
+    BridgeHost
+        Its bus is this process's member of the fleet's zenoh network (the runtime's codec,
+        the fleet's clock); ``close`` leaves the network.
+    """
+    from auranav.runtime.node_host import NodeHost
+    from auranav.runtime.nodes import REMOTE_ACCEPT_TIMEOUT_S
+
+    host = NodeHost(BRIDGE_NODE, settings, speed=spec.speed)
+    return BridgeHost(
+        host.bus,
+        host.executor,
+        partial(spin_wall_clock, host.executor),
+        host.transport.close,
+        f"attached to the zenoh fleet at {settings.hub} ({spec.speed:g} x real time)",
+        accept_timeout_s=REMOTE_ACCEPT_TIMEOUT_S,
+    )
+
+
+def spin_wall_clock(executor: Any, stop: threading.Event) -> None:
+    """Run a wall-clock executor until ``stop`` is set (checked at least once a second).
+
+    Parameters
+    ----------
+    executor : Executor
+        An executor on a wall clock.
+    stop : threading.Event
+        Ends the loop.
+    """
+    while not stop.is_set():
+        executor.run_until_done(stop.is_set, timeout_s=1.0)
 
 
 def pace(executor: Any, speed: float, stop: threading.Event) -> None:
@@ -262,16 +364,24 @@ def pace(executor: Any, speed: float, stop: threading.Event) -> None:
 
 
 def _print_ready() -> None:
-    print(f"READY ros_bridge pid {os.getpid()}", flush=True)
+    print(f"READY {BRIDGE_NODE} pid {os.getpid()}", flush=True)
 
 
-def run_robot_bridge(spec: BridgeSpec, *, ready: Callable[[], None] | None = None) -> int:
-    """Run mode robot until SIGTERM/SIGINT; a zero Twist to every robot is the last act.
+def run_bridge(
+    spec: BridgeSpec,
+    settings: Any = None,
+    *,
+    ready: Callable[[], None] | None = None,
+) -> int:
+    """Run the bridge until SIGTERM/SIGINT (mode robot: a zero Twist to every robot last).
 
     Parameters
     ----------
     spec : BridgeSpec
         What to run.
+    settings : ZenohSettings or None
+        With ``spec.attach``: how to reach the fleet (None: ``$AURANAV_ZENOH_HUB`` or the
+        default hub).
     ready : callable or None
         Called once the bridge serves (default: print the READY line).
 
@@ -281,39 +391,70 @@ def run_robot_bridge(spec: BridgeSpec, *, ready: Callable[[], None] | None = Non
         Exit code 0.
     """
     from auranav.ros.robot_bridge import RobotBridge
-    from auranav.ros.robot_stack import RobotStack
+    from auranav.ros.sim_bridge import SimBridge
 
     scenario = spec.load_scenario()
     robots = spec.bridged_robots(scenario)
     ros = load_ros_modules()
-    stack = RobotStack(scenario, robots)
+    if spec.attach:
+        from auranav.bus.zenoh_config import ZenohSettings
+
+        host = zenoh_host(spec, settings if settings is not None else ZenohSettings.from_env())
+    elif spec.mode == "sim":
+        host = fleet_host(spec, scenario)
+    else:
+        host = robot_stack_host(scenario, robots)
     stop = StopFlag()
     stop.install()
     try:
-        rospy, _ = init_ros_node(use_sim_time=False)
-        bridge = RobotBridge(
-            stack.bus,
-            robots,
-            RosMapping(ros, TimeMap(0.0)),
-            rospy,
-            tags=scenario.world.tags,
-            rfid=spec.rfid,
-            pose_source=spec.pose_source,
-        )
-        bridge.add_to(stack.executor)
+        rospy, actionlib = init_ros_node(use_sim_time=spec.mode == "sim")
+        mapping = RosMapping(ros, TimeMap(0.0))
+        bridge: SimBridge | RobotBridge
+        if spec.mode == "sim":
+            bridge = SimBridge(
+                host.bus,
+                robots,
+                mapping,
+                rospy,
+                actionlib,
+                accept_timeout_s=host.accept_timeout_s,
+            )
+            bridge.publish_clock()
+        else:
+            bridge = RobotBridge(
+                host.bus,
+                robots,
+                mapping,
+                rospy,
+                tags=scenario.world.tags,
+                rfid=spec.rfid,
+                pose_source=spec.pose_source,
+            )
+        bridge.add_to(host.executor)
+        if spec.attach:
+            from auranav.bus.zenoh_liveliness import FLEET, ComponentId
+
+            host.bus.transport.declare_alive(ComponentId(FLEET, BRIDGE_NODE))
         (ready or _print_ready)()
         _log.info(
-            "ROS bridge (robot): %s, pose from %s, %s, master %s",
+            "ROS bridge (%s): %s, %s, master %s",
+            spec.mode,
             ", ".join(robots),
-            spec.pose_source,
-            "RFID from the robots" if spec.rfid else "tag reads from the map pose",
+            host.where,
             os.environ["ROS_MASTER_URI"],
         )
-        while not stop.event.is_set():
-            stack.executor.run_until_done(stop.event.is_set, timeout_s=1.0)
-        bridge.stop_robots()
+        if isinstance(bridge, RobotBridge):
+            _log.info(
+                "pose from %s, %s",
+                spec.pose_source,
+                "RFID from the robots" if spec.rfid else "tag reads from the map pose",
+            )
+        host.spin(stop.event)
+        if isinstance(bridge, RobotBridge):
+            bridge.stop_robots()
         bridge.close()
         rospy.signal_shutdown("auranav bridge stopped")
     finally:
         stop.restore()
+        host.close()
     return 0

@@ -47,6 +47,8 @@ class SchemaActionServer:
         Robot name.
     schema : SchemaId
         The schema.
+    accept_timeout_s : float
+        Bus seconds the schema controller gets to accept a goal.
     """
 
     def __init__(
@@ -57,8 +59,11 @@ class SchemaActionServer:
         actionlib: Any,
         robot: str,
         schema: SchemaId,
+        *,
+        accept_timeout_s: float = ACCEPT_TIMEOUT_S,
     ) -> None:
         self.bus = bus
+        self.accept_timeout_s = accept_timeout_s
         self.inbox = inbox
         self.mapping = mapping
         self.schema = schema
@@ -97,7 +102,7 @@ class SchemaActionServer:
             ros_goal.publish_feedback(self.mapping.schema_feedback(feedback, self.feedback_type))
 
         handle = self.client.send_goal(
-            goal, on_feedback=on_feedback, accept_timeout_s=ACCEPT_TIMEOUT_S
+            goal, on_feedback=on_feedback, accept_timeout_s=self.accept_timeout_s
         )
         self._handles[goal_id] = handle
         handle.add_done_callback(lambda h: self._finish(goal_id, ros_goal, h))

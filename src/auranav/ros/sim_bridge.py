@@ -26,7 +26,7 @@ from auranav.bus.messages import (
 from auranav.ros.inbox import Inbox
 from auranav.ros.mapping import TF_TOPIC, RosMapping, robot_topics
 from auranav.ros.mission_services import MissionServices
-from auranav.ros.schema_actions import SchemaActionServer
+from auranav.ros.schema_actions import ACCEPT_TIMEOUT_S, SchemaActionServer
 from auranav.schemas.ids import SchemaId
 
 CLOCK_HZ = 100.0
@@ -52,6 +52,9 @@ class SimBridge:
         ROS's client library and actionlib (``rospy.init_node`` already called).
     mission : bool
         Also serve the mission planner's services.
+    accept_timeout_s : float
+        Bus seconds the schema controller gets to accept a goal sent from ROS (more when it
+        is a process of its own, see :data:`~auranav.runtime.nodes.REMOTE_ACCEPT_TIMEOUT_S`).
     """
 
     def __init__(
@@ -63,8 +66,10 @@ class SimBridge:
         actionlib: Any,
         *,
         mission: bool = True,
+        accept_timeout_s: float = ACCEPT_TIMEOUT_S,
     ) -> None:
         self.bus = bus
+        self.accept_timeout_s = accept_timeout_s
         self.robots = tuple(robots)
         self.mapping = mapping
         self.rospy = rospy
@@ -101,7 +106,15 @@ class SimBridge:
         )
         for schema in SchemaId:
             self.actions.append(
-                SchemaActionServer(bus, self.inbox, m, self.actionlib, robot, schema)
+                SchemaActionServer(
+                    bus,
+                    self.inbox,
+                    m,
+                    self.actionlib,
+                    robot,
+                    schema,
+                    accept_timeout_s=self.accept_timeout_s,
+                )
             )
 
     def _forward(self, topic: str, message: Message) -> None:

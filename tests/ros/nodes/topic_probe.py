@@ -2,6 +2,9 @@
 
 Usage: topic_probe.py ROBOT WARMUP_S WINDOW_S. With /use_sim_time set, ROS time is the fleet's
 /clock, so the rates printed (one JSON object on stdout) are rates against the simulated clock.
+A message with a header stamp (odometry, pose, tf) counts by its stamp, one without (the arrays)
+by the ROS time of its arrival: a stamped rate does not depend on how late the bridge or this
+node was scheduled, an unstamped one only at the window's two ends.
 """
 
 import json
@@ -30,9 +33,19 @@ last = {}
 window = {"start": None, "end": None}
 
 
+def stamp_of(message):
+    """The message's header stamp in ROS seconds, or None (no header)."""
+    header = getattr(message, "header", None)
+    if header is None and getattr(message, "transforms", None):
+        header = message.transforms[0].header
+    return header.stamp.to_sec() if header is not None else None
+
+
 def callback(name):
     def on_message(message):
-        now = rospy.get_time()
+        now = stamp_of(message)
+        if now is None:
+            now = rospy.get_time()
         with lock:
             if window["start"] is not None and window["start"] <= now < window["end"]:
                 counts[name] += 1
@@ -48,7 +61,7 @@ while not rospy.is_shutdown() and rospy.get_time() <= 0:
 start = rospy.get_time() + warmup_s
 with lock:
     window["start"], window["end"] = start, start + window_s
-while not rospy.is_shutdown() and rospy.get_time() < start + window_s + 0.5:
+while not rospy.is_shutdown() and rospy.get_time() < start + window_s + 2.0:  # late ones too
     rospy.sleep(0.05)
 odom = last.get(f"/{robot}/odom")
 pose = last.get(f"/{robot}/pose")

@@ -1,0 +1,164 @@
+"""The bridge as a process between zenoh and a ROS master: attached to an ``auranav launch`` fleet.
+
+``auranav launch`` runs a small fleet over zenoh on a free loopback port (the runtime tests'
+harness and scenario, one robot: the simulator, the planner, amiro1's schema controller, each a
+process of its own); a roscore of the test's own runs on another free loopback port, and
+``auranav ros bridge --attach --hub ...`` joins the fleet as one more zenoh member. Everything
+the ROS side sees comes through zenoh: the topics (types; rates counted against the fleet's
+clock, which the bridge publishes on ``/clock``), amiro1's motor schemas (a rospy
+SimpleActionClient runs ``/amiro1/call_move_to_target`` to success on the controller process)
+and the mission planner's services (an order submitted, cancelled, queried).
+
+Robust on a loaded machine: the fleet and the bridge run at raised priority (the harness's
+niceness; the tests run as root), every wait is long and ends as soon as its event comes, and
+rates are counted on message stamps (the fleet's clock), so a slow scheduler does not change
+them.
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+from ros_harness import (
+    ROBOT,
+    START_TIMEOUT_S,
+    TOPIC_TYPES,
+    RosMaster,
+    json_line,
+    published_types,
+    requires_ros,
+    ros_node,
+    rosservice_list,
+    rostopic,
+    running_master,
+)
+
+sys.path.insert(0, str(Path(__file__).parents[1] / "runtime"))
+from fleet_harness import SCENARIO, STARTUP_S, Fleet  # noqa: E402
+
+from auranav.bus.zenoh_config import free_loopback_endpoint  # noqa: E402
+from auranav.runtime.processes import ManagedProcess, auranav_command  # noqa: E402
+from auranav.sim.config import SimConfig  # noqa: E402
+
+pytestmark = [pytest.mark.slow, requires_ros, pytest.mark.timeout(600)]
+
+LAUNCH = """
+scenario: {scenario}
+robots: 1
+speed: 1.0
+data_dir: data
+grace_s: 10
+nice: -5
+machines:
+  local: {{hub: {hub}}}
+nodes:
+  - {{kind: sim, nice: -10}}
+  - {{kind: planner}}
+  - {{kind: controller, robot: all}}
+"""
+"""amiro1 alone (on Stock 1): simulator, planner, schema controller, at real time."""
+BRIDGE_NICE = -5
+"""The bridge's niceness: the fleet's (a starved bridge delays every ROS message)."""
+CLIENT_TIMEOUT_S = 240.0
+"""Longest wall time of one ROS client's task (about 10 s on an idle machine)."""
+
+
+@pytest.fixture(scope="module")
+def master(tmp_path_factory: pytest.TempPathFactory) -> Iterator[RosMaster]:
+    yield from running_master(tmp_path_factory.mktemp("attached_ros"))
+
+
+@pytest.fixture(scope="module")
+def fleet(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Fleet]:
+    fleet = Fleet(tmp_path_factory.mktemp("attached"), free_loopback_endpoint(), LAUNCH)
+    try:
+        yield fleet
+    finally:
+        fleet.close()
+
+
+@pytest.fixture(scope="module")
+def bridge(fleet: Fleet, master: RosMaster) -> ManagedProcess:
+    """The bridge attached to the fleet: it starts beside the fleet's nodes, once the hub is up."""
+    fleet.launcher.start()
+    fleet.launcher.wait_for_line("hub on ", STARTUP_S)
+    process = master.start_process(
+        "bridge",
+        auranav_command(
+            "ros",
+            "bridge",
+            "--attach",
+            "--hub",
+            fleet.hub,
+            "--scenario",
+            str(SCENARIO),
+            "--robots",
+            "1",
+        ),
+        fleet.directory,
+        nice=BRIDGE_NICE,
+    )
+    fleet.launcher.wait_for_line("fleet up", STARTUP_S)
+    process.wait_for_line(r"^READY ros_bridge", START_TIMEOUT_S)
+    return process
+
+
+def test_topics_types_and_rates_on_the_fleet_clock(
+    fleet: Fleet, master: RosMaster, bridge: ManagedProcess
+) -> None:
+    published = published_types(rostopic(master, "list", "-v"))
+    for topic, kind in TOPIC_TYPES.items():
+        assert published.get(topic) == kind, (topic, published.get(topic))
+    assert {"/mission/submit", "/mission/status", "/mission/cancel"} <= rosservice_list(master)
+    probe = ros_node(master, fleet.directory, "topic_probe.py", ROBOT, "1.0", "10.0")
+    report = json_line(probe, timeout_s=CLIENT_TIMEOUT_S)
+    rates = SimConfig().rates
+    expected = {
+        f"/{ROBOT}/odom": rates.odom_hz,
+        f"/{ROBOT}/pose": rates.tracking_hz,
+        f"/{ROBOT}/proximity_ring/values": rates.ring_hz,
+        f"/{ROBOT}/proximity_floor/values": rates.floor_publish_hz,
+        f"/{ROBOT}/rfid_tag_list": rates.rfid_hz,
+        "/tf": rates.odom_hz,
+    }
+    for topic, hz in expected.items():
+        measured = report["rates_hz"][topic]
+        assert abs(measured - hz) <= 0.1 * hz, f"{topic}: {measured:.2f} Hz, expected {hz} Hz"
+    assert report["odom_frames"] == [f"{ROBOT}/odom", f"{ROBOT}/base_link"]
+    assert report["tf_frames"] == [f"{ROBOT}/odom", f"{ROBOT}/base_link"]
+    assert report["pose_frame"] == "map"
+    assert report["ring_len"] == 8 and report["floor_len"] == 4
+
+
+def test_simple_action_client_runs_move_to_target_through_zenoh(
+    fleet: Fleet, master: RosMaster, bridge: ManagedProcess
+) -> None:
+    # amiro1 stands on Stock 1 (tag 1000); the leg towards Stock 2 (2000) leaves the spur at
+    # its gateway, 1002: the controller process's move_to_target succeeds there with ASCEND
+    client = ros_node(
+        master, fleet.directory, "schema_client.py", ROBOT, "1000", "2000", str(CLIENT_TIMEOUT_S)
+    )
+    report = json_line(client, timeout_s=CLIENT_TIMEOUT_S + 60)
+    assert report["state_code"] == 3, report  # actionlib_msgs/GoalStatus.SUCCEEDED
+    assert report["success"] is True
+    assert report["event"] == "ascend" and report["tag_id"] == 1002, report
+    assert report["next_leg_key"], report
+
+
+def test_mission_services_reach_the_fleet_planner(
+    fleet: Fleet, master: RosMaster, bridge: ManagedProcess
+) -> None:
+    # wherever amiro1 stands now, its order to Stock 2 runs (the planner locates it by its
+    # live pose) and is cancelled while it runs
+    client = ros_node(
+        master, fleet.directory, "order_cancel.py", ROBOT, "Stock 2", str(CLIENT_TIMEOUT_S)
+    )
+    report = json_line(client, timeout_s=CLIENT_TIMEOUT_S + 60)
+    assert report["before"] == "running", report
+    assert report["cancelled"] == "cancelled" and "test" in report["reason"], report
+    assert report["again"] == "cancelled" and report["final"] == "cancelled", report
+    assert "9999" in report["unknown"], report
+    assert f"{ROBOT} -> Stock 2: cancelled test" in fleet.log("planner")  # over zenoh
