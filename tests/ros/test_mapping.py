@@ -64,8 +64,8 @@ def test_sensors_and_pose_round_trip(mapping) -> None:
     [(_, ros_floor)] = mapping.to_ros("/amiro1/proximity_floor/values", floor)
     [(_, ros_rfid)] = mapping.to_ros("/amiro1/rfid_tag_list", rfid)
     [(_, ros_pose)] = mapping.to_ros("/amiro1/pose", fix)
-    assert mapping.ring_values(ros_ring, 1.0, "ring") == ring
-    assert mapping.floor_values(ros_floor, 1.0, "floor") == floor
+    assert mapping.readings(ros_ring, RingValues, 1.0, "ring") == ring
+    assert mapping.readings(ros_floor, FloorValues, 1.0, "floor") == floor
     assert mapping.rfid_reading(ros_rfid, 1.0) == rfid
     assert ros_pose.header.frame_id == "map"
     back = mapping.bus_pose_fix(ros_pose, 3.0)
@@ -81,7 +81,7 @@ def test_twist_and_drive_command(mapping) -> None:
 def test_bad_ros_input_is_one_clear_error(mapping) -> None:
     ros = mapping.ros
     with pytest.raises(InputError, match="expected 8 readings, got 3"):
-        mapping.ring_values(ros.std_msgs.UInt16MultiArray(data=[1, 2, 3]), 0.0, "/a/ring")
+        mapping.readings(ros.std_msgs.UInt16MultiArray(data=[1, 2, 3]), RingValues, 0.0, "/a/ring")
     pose = ros.geometry_msgs.PoseStamped()
     pose.header.frame_id = "amiro1/odom"
     pose.pose.orientation.w = 1.0
@@ -103,3 +103,19 @@ def test_leg_goal_and_results(mapping) -> None:
     assert (result.event, result.tag_id, result.next_leg_key) == ("ascend", 1002, "leg/x")
     empty = mapping.schema_result(SchemaResult("move_robot", False, "why"), msgs.SchemaResult)
     assert (empty.success, empty.reason, empty.tag_id, empty.event) == (False, "why", -1, "")
+
+
+def test_plan_state_and_order_report_keep_every_field(mapping) -> None:
+    from auranav.planning.messages import OrderReport, OrderStatus, PlanState
+
+    state = PlanState("amiro1", "driving", 1, 3, "transit", 1002, 2003, 2000, "", "", 4.5, "k")
+    [(topic, ros_state)] = mapping.to_ros("/amiro1/plan_state", state)
+    assert topic == "/amiro1/plan_state"
+    assert (ros_state.robot, ros_state.leg_index, ros_state.leg_count) == ("amiro1", 1, 3)
+    assert (ros_state.start_tag, ros_state.end_tag, ros_state.target_tag) == (1002, 2003, 2000)
+    assert (ros_state.leg_kind, ros_state.stamp_s) == ("transit", 4.5)
+    report = OrderReport(7, "amiro2", "Stock 2", 2000, OrderStatus.FAILED, "stale", 1.0, 2.0, 9.5)
+    ros_report = mapping.order_report(report)
+    assert (ros_report.order_id, ros_report.robot, ros_report.station) == (7, "amiro2", "Stock 2")
+    assert (ros_report.status, ros_report.reason) == ("failed", "stale")
+    assert (ros_report.submitted_s, ros_report.started_s, ros_report.ended_s) == (1.0, 2.0, 9.5)

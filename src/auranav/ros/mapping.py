@@ -16,9 +16,11 @@ the bus clock                   ``/clock``                   rosgraph_msgs/Clock
 Twist: ``linear.x`` is the forward speed (m/s), ``angular.z`` the turn rate (rad/s), the
 other components are ignored. Odometry: frame ``R/odom``, child ``R/base_link``, the same
 transform on ``/tf``. Tracking pose: frame ``map``. The arrays carry the raw readings by
-sensor index with an empty layout (ring: 8, index 0 at 157.5 deg counter-clockwise; floor: 4,
-0 FRONT_RIGHT, 1 WHEEL_RIGHT, 2 WHEEL_LEFT, 3 FRONT_LEFT); the RFID array the tag ids in
-range, nearest first.
+sensor index with an empty layout, the AMiRo's indices (ring: 8, index 0 at the rear left,
+yaw +157.5 deg, then clockwise in 45 deg steps; floor: 4, 0 FRONT_RIGHT, 1 WHEEL_RIGHT,
+2 WHEEL_LEFT, 3 FRONT_LEFT); the RFID array the tag ids in range, nearest first. The AMiRo's
+own driver wraps the two arrays with a header (``amiro_msgs/UInt16MultiArrayStamped``); see
+the README.
 
 Headings are yaw angles about +z (counter-clockwise from the frame's x axis), carried in ROS
 as unit quaternions ``(0, 0, sin(yaw/2), cos(yaw/2))``. Stamps: a bus time ``t`` (seconds)
@@ -30,7 +32,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypeVar
 
 from auranav.bus import topics
 from auranav.bus.messages import (
@@ -57,6 +59,9 @@ TF_TOPIC = "/tf"
 """The tf topic (tf2_msgs/TFMessage)."""
 NO_TAG = -1
 """ROS stand-in for "no tag" (``None`` on the bus) in integer fields."""
+
+Readings = TypeVar("Readings", RingValues, FloorValues)
+"""The bus types of the ROS ``UInt16MultiArray`` topics (ring and floor)."""
 
 
 def odom_frame(robot: str) -> str:
@@ -121,6 +126,28 @@ def quaternion_to_yaw(x: float, y: float, z: float, w: float) -> float:
         Yaw in radians.
     """
     return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+def same_fields(message: Message, ros_type: Any, **converted: Any) -> Any:
+    """Return the ROS message of ``ros_type`` whose fields are the bus message's of one name.
+
+    For auranav's own ROS messages (``auranav_msgs``), written with the bus types' field names.
+
+    Parameters
+    ----------
+    message : Message
+        The bus message.
+    ros_type : type
+        A generated ROS message class (its ``__slots__`` are its fields).
+    **converted : Any
+        Values that replace the bus message's (e.g. an enum's text).
+
+    Returns
+    -------
+    ROS message
+    """
+    values = {name: converted.get(name, getattr(message, name)) for name in ros_type.__slots__}
+    return ros_type(**values)
 
 
 @dataclass(frozen=True)
@@ -353,49 +380,26 @@ class RosMapping:
             header=self.header(fix.stamp_s, fix.frame), pose=self._pose(fix.pose)
         )
 
-    def ring_array(self, ring: RingValues) -> Any:
-        """Return the ``std_msgs/UInt16MultiArray`` of the 8 ring readings.
+    def sensor_array(self, reading: RingValues | FloorValues | RfidReading) -> Any:
+        """Return the ROS array of a ring, floor or RFID reading (a plain array, empty layout).
 
         Parameters
         ----------
-        ring : RingValues
+        reading : RingValues, FloorValues or RfidReading
             The bus message.
 
         Returns
         -------
-        std_msgs/UInt16MultiArray
-            ``data[i]`` is sensor ``i``'s raw value; empty layout (a plain array).
+        std_msgs/UInt16MultiArray or std_msgs/UInt32MultiArray
+            Ring and floor: ``data[i]`` is sensor ``i``'s raw value (ring: 8, 0 at the rear
+            left, then clockwise; floor: 4, 0 FRONT_RIGHT .. 3 FRONT_LEFT) in a
+            ``UInt16MultiArray``; RFID: the tag ids in range, nearest first, in a
+            ``UInt32MultiArray``.
         """
-        return self.ros.std_msgs.UInt16MultiArray(data=list(ring.ticks))
-
-    def floor_array(self, floor: FloorValues) -> Any:
-        """Return the ``std_msgs/UInt16MultiArray`` of the 4 floor readings.
-
-        Parameters
-        ----------
-        floor : FloorValues
-            The bus message.
-
-        Returns
-        -------
-        std_msgs/UInt16MultiArray
-            ``data[i]`` is sensor ``i``'s raw value (0 FRONT_RIGHT .. 3 FRONT_LEFT).
-        """
-        return self.ros.std_msgs.UInt16MultiArray(data=list(floor.ticks))
-
-    def rfid_array(self, rfid: RfidReading) -> Any:
-        """Return the ``std_msgs/UInt32MultiArray`` of the tags in range (nearest first).
-
-        Parameters
-        ----------
-        rfid : RfidReading
-            The bus message.
-
-        Returns
-        -------
-        std_msgs/UInt32MultiArray
-        """
-        return self.ros.std_msgs.UInt32MultiArray(data=list(rfid.tag_ids))
+        std = self.ros.std_msgs
+        if isinstance(reading, RfidReading):
+            return std.UInt32MultiArray(data=list(reading.tag_ids))
+        return std.UInt16MultiArray(data=list(reading.ticks))
 
     def plan_state(self, state: PlanState) -> Any:
         """Return the ``auranav_msgs/PlanState`` of a plan sequencer's state.
@@ -409,19 +413,7 @@ class RosMapping:
         -------
         auranav_msgs/PlanState
         """
-        return self.ros.auranav_msgs.PlanState(
-            robot=state.robot,
-            state=state.state,
-            leg_index=state.leg_index,
-            leg_count=state.leg_count,
-            leg_kind=state.leg_kind,
-            start_tag=state.start_tag,
-            end_tag=state.end_tag,
-            target_tag=state.target_tag,
-            hold=state.hold,
-            detail=state.detail,
-            stamp_s=state.stamp_s,
-        )
+        return same_fields(state, self.ros.auranav_msgs.PlanState)
 
     def order_report(self, report: OrderReport) -> Any:
         """Return the ``auranav_msgs/OrderReport`` of an order's status.
@@ -435,17 +427,7 @@ class RosMapping:
         -------
         auranav_msgs/OrderReport
         """
-        return self.ros.auranav_msgs.OrderReport(
-            order_id=report.order_id,
-            robot=report.robot,
-            station=report.station,
-            target_tag=report.target_tag,
-            status=report.status.value,
-            reason=report.reason,
-            submitted_s=report.submitted_s,
-            started_s=report.started_s,
-            ended_s=report.ended_s,
-        )
+        return same_fields(report, self.ros.auranav_msgs.OrderReport, status=report.status.value)
 
     def schema_result(self, result: SchemaResult | None, result_type: Any) -> Any:
         """Return an action result (``auranav_msgs/<Action>Result``) of a schema's result.
@@ -512,9 +494,9 @@ class RosMapping:
             ]
         converters: dict[type[Message], Any] = {
             PoseFix: self.pose_stamped,
-            RingValues: self.ring_array,
-            FloorValues: self.floor_array,
-            RfidReading: self.rfid_array,
+            RingValues: self.sensor_array,
+            FloorValues: self.sensor_array,
+            RfidReading: self.sensor_array,
             DriveCommand: self.twist,
             PlanState: self.plan_state,
         }
@@ -620,67 +602,35 @@ class RosMapping:
         return PoseFix(self.pose2d(pose.pose), stamp_s, MAP_FRAME)
 
     @staticmethod
-    def ticks(array: Any, count: int, what: str) -> tuple[int, ...]:
-        """Return ``count`` raw readings of a ``UInt16MultiArray`` (clamped to 0..65535).
+    def readings(array: Any, kind: type[Readings], stamp_s: float, what: str) -> Readings:
+        """Return the ring or floor readings of a ``UInt16MultiArray`` (clamped to 0..65535).
 
         Parameters
         ----------
         array : std_msgs/UInt16MultiArray
-            The ROS message (plain array or with a one-dimensional layout).
-        count : int
-            Readings expected.
+            The ROS message (plain array or with a one-dimensional layout: ``data_offset``
+            values are skipped).
+        kind : type
+            :class:`RingValues` (8 readings) or :class:`FloorValues` (4).
+        stamp_s : float
+            Bus time of its arrival.
         what : str
             Topic, for the error.
 
         Returns
         -------
-        tuple of int
+        RingValues or FloorValues
 
         Raises
         ------
         InputError
             If it holds another number of readings.
         """
+        count = RING_SENSOR_COUNT if kind is RingValues else FLOOR_SENSOR_COUNT
         data = list(array.data)[array.layout.data_offset :]
         if len(data) != count:
             raise InputError(f"{what}: expected {count} readings, got {len(data)}")
-        return tuple(min(RAW_TICKS_MAX, max(0, int(v))) for v in data)
-
-    def ring_values(self, array: Any, stamp_s: float, what: str) -> RingValues:
-        """Return the ring readings of a ``UInt16MultiArray``.
-
-        Parameters
-        ----------
-        array : std_msgs/UInt16MultiArray
-            The ROS message.
-        stamp_s : float
-            Bus time of its arrival.
-        what : str
-            Topic, for errors.
-
-        Returns
-        -------
-        RingValues
-        """
-        return RingValues(self.ticks(array, RING_SENSOR_COUNT, what), stamp_s)
-
-    def floor_values(self, array: Any, stamp_s: float, what: str) -> FloorValues:
-        """Return the floor readings of a ``UInt16MultiArray``.
-
-        Parameters
-        ----------
-        array : std_msgs/UInt16MultiArray
-            The ROS message.
-        stamp_s : float
-            Bus time of its arrival.
-        what : str
-            Topic, for errors.
-
-        Returns
-        -------
-        FloorValues
-        """
-        return FloorValues(self.ticks(array, FLOOR_SENSOR_COUNT, what), stamp_s)
+        return kind(tuple(min(RAW_TICKS_MAX, max(0, int(v))) for v in data), stamp_s)
 
     @staticmethod
     def rfid_reading(array: Any, stamp_s: float) -> RfidReading:

@@ -155,11 +155,11 @@ class RobotBridge:
 
         def on_ring(msg: Any) -> None:
             stamp = self._arrival(None)
-            put(lambda: ring_out.publish(m.ring_values(msg, stamp, ring_name)))
+            put(lambda: ring_out.publish(m.readings(msg, RingValues, stamp, ring_name)))
 
         def on_floor(msg: Any) -> None:
             stamp = self._arrival(None)
-            put(lambda: floor_out.publish(m.floor_values(msg, stamp, floor_name)))
+            put(lambda: floor_out.publish(m.readings(msg, FloorValues, stamp, floor_name)))
 
         self._subscribe(topics.odom(robot), ros.nav_msgs.Odometry, on_odom)
         self._subscribe(ring_name, ros.std_msgs.UInt16MultiArray, on_ring)
