@@ -7,7 +7,9 @@ A plain rospy node (Debian's Python, a process of its own) plays the robot: it p
 echo controller on the bus (RingValues -> DriveCommand at once, as ``bench_transport.py``'s), so
 each round trip crosses TCPROS twice, the rospy threads, the inbox and the bus. Beside it, in the
 same run, ``bench_transport.py``'s zenoh round trip between two processes (codec and loopback TCP
-twice). A roscore of the benchmark's own runs on a free loopback port.
+twice). The third row is the bridge as ``--attach`` runs it: its bus a zenoh transport and the
+echo controller a process of its own (``bench_transport``'s), so the round trip crosses TCPROS
+twice and zenoh twice. A roscore of the benchmark's own runs on a free loopback port.
 
 Targets (a loaded 2-core machine): ROS median <= 10 ms, p99 <= 50 ms.
 
@@ -26,8 +28,11 @@ import tempfile
 import textwrap
 import threading
 from pathlib import Path
+from typing import Any
 
-from auranav.bus import Bus, DriveCommand, Executor, RingValues, WallClock
+from auranav.bus import Bus, Codec, DriveCommand, Executor, RingValues, WallClock
+from auranav.bus.zenoh_config import ZenohSettings, free_loopback_endpoint
+from auranav.bus.zenoh_transport import ZenohTransport
 from auranav.ros.bridge_process import init_ros_node
 from auranav.ros.debian_ros import ros_available
 from auranav.ros.mapping import RosMapping, TimeMap
@@ -35,7 +40,8 @@ from auranav.ros.message_package import generated_python_dir
 from auranav.ros.robot_bridge import RobotBridge
 from auranav.ros.ros_modules import load_ros_modules
 from auranav.runtime.processes import ManagedProcess
-from bench_transport import _p, _zenoh
+from auranav.runtime.registry import runtime_registry
+from bench_transport import CONTROLLER, _p, _zenoh
 from targets import Targets
 
 MEDIAN_TARGET_S = 0.010
@@ -86,7 +92,8 @@ def _free_port() -> int:
         return int(s.getsockname()[1])
 
 
-def _ros_round_trips(count: int, home: Path) -> list[float]:
+def _ros_round_trips(count: int, home: Path) -> dict[str, list[float]]:
+    """Round trips through the bridge, echo in-process and echo over zenoh (one roscore)."""
     port = _free_port()
     env = {
         "ROS_MASTER_URI": f"http://127.0.0.1:{port}",
@@ -95,46 +102,103 @@ def _ros_round_trips(count: int, home: Path) -> list[float]:
     }
     os.environ.update(env)
     core = ManagedProcess("roscore", ["roscore", "-p", str(port)], env=env).start()
-    stop = threading.Event()
     try:
         core.wait_for_line("started core service", 120)
         ros = load_ros_modules()
         rospy, _ = init_ros_node(use_sim_time=False)
-        bus = Bus(clock=WallClock(start_ns=0), node="bench_bridge")
-        executor = Executor(bus)
-        bridge = RobotBridge(bus, [ROBOT], RosMapping(ros, TimeMap()), rospy, mission=False)
-        bridge.add_to(executor)
-        cmd = bus.publisher(f"/{ROBOT}/cmd_vel", DriveCommand)
-        bus.subscribe(
-            f"/{ROBOT}/proximity_ring/values",
-            RingValues,
-            lambda m: cmd.publish(DriveCommand(m.ticks[3] * 1e-6, 0.0, m.stamp_s)),
-        )
-        spinner = threading.Thread(
-            target=lambda: executor.run_until_done(stop.is_set, timeout_s=3600), daemon=True
-        )
-        spinner.start()
+        mapping = RosMapping(ros, TimeMap())
         robot_env = {**env, "PYTHONPATH": str(generated_python_dir())}
-        robot = ManagedProcess(
-            "robot", ["/usr/bin/python3", "-c", ECHO_ROBOT, str(count)], env=robot_env
-        ).start()
-        try:
-            line = robot.wait_for_line(r"^\{", 600)
-        finally:
-            robot.stop()
+        found = {
+            "in-process": _in_process_bridge(count, rospy, mapping, robot_env),
+            "attached": _attached_bridge(count, rospy, mapping, robot_env),
+        }
+        rospy.signal_shutdown("benchmark done")
+        return found
+    finally:
+        core.stop()
+
+
+def _in_process_bridge(count: int, rospy: Any, mapping: RosMapping, env: dict) -> list[float]:
+    """Measure the bridge with the echo controller on its own in-process bus (``ros bridge``)."""
+    bus = Bus(clock=WallClock(start_ns=0), node="bench_bridge")
+    cmd = bus.publisher(f"/{ROBOT}/cmd_vel", DriveCommand)
+    bus.subscribe(
+        f"/{ROBOT}/proximity_ring/values",
+        RingValues,
+        lambda m: cmd.publish(DriveCommand(m.ticks[3] * 1e-6, 0.0, m.stamp_s)),
+    )
+    return _through_bridge(count, bus, rospy, mapping, env)
+
+
+def _attached_bridge(count: int, rospy: Any, mapping: RosMapping, env: dict) -> list[float]:
+    """Measure the bridge on zenoh, the echo controller a process of its own (``--attach``).
+
+    The bridge's transport is the zenoh hub (as in ``bench_transport``'s zenoh row), so each
+    round trip also crosses zenoh twice: codec, loopback TCP, the controller process.
+    """
+    hub = free_loopback_endpoint()
+    transport = ZenohTransport.open(
+        ZenohSettings(hub=hub, role="hub"), Codec(runtime_registry()), sender="ros_bridge"
+    )
+    controller = ManagedProcess("controller", [sys.executable, "-c", CONTROLLER, hub])
+    try:
+        bus = Bus(transport, WallClock(start_ns=0), node="ros_bridge")
+        transport.add_type_source(bus.topic_type)
+        controller.start()
+        return _through_bridge(
+            count,
+            bus,
+            rospy,
+            mapping,
+            env,
+            before=lambda: _controller_ready(controller, transport),
+        )
+    finally:
+        controller.kill()
+        transport.close()
+
+
+def _controller_ready(controller: ManagedProcess, transport: ZenohTransport) -> None:
+    controller.wait_for_line("READY", 60)
+    transport.wait_for_subscribers(f"/{ROBOT}/proximity_ring/values", 10.0)
+
+
+def _through_bridge(
+    count: int,
+    bus: Bus,
+    rospy: Any,
+    mapping: RosMapping,
+    env: dict,
+    *,
+    before: Any = None,
+) -> list[float]:
+    """Run the mode-robot bridge on ``bus`` against the echo robot; return its latencies."""
+    executor = Executor(bus)
+    bridge = RobotBridge(bus, [ROBOT], mapping, rospy, mission=False)
+    bridge.add_to(executor)
+    if before is not None:
+        before()
+    stop = threading.Event()
+    spinner = threading.Thread(
+        target=lambda: executor.run_until_done(stop.is_set, timeout_s=3600), daemon=True
+    )
+    spinner.start()
+    robot = ManagedProcess(
+        "robot", ["/usr/bin/python3", "-c", ECHO_ROBOT, str(count)], env=env
+    ).start()
+    try:
+        line = robot.wait_for_line(r"^\{", 600)
+    finally:
+        robot.stop()
         stop.set()
         executor.stop()
         spinner.join(10)
-        report = json.loads(line)
-        if "error" in report:
-            raise RuntimeError(report["error"])
-        latencies: list[float] = report["latencies"]
         bridge.close()
-        rospy.signal_shutdown("benchmark done")
-        return latencies
-    finally:
-        stop.set()
-        core.stop()
+    report = json.loads(line)
+    if "error" in report:
+        raise RuntimeError(report["error"])
+    latencies: list[float] = report["latencies"]
+    return latencies
 
 
 def main() -> int:
@@ -148,19 +212,23 @@ def main() -> int:
         return 1
     lat_z, _, _, _ = _zenoh(args.count, 1000)
     with tempfile.TemporaryDirectory(prefix="bench_ros_") as home:
-        lat_r = _ros_round_trips(args.count, Path(home))
+        found = _ros_round_trips(args.count, Path(home))
+    lat_r, lat_a = found["in-process"], found["attached"]
     print(f"sensor -> drive command round trip, {args.count} each")
-    print(f"{'path':<44} {'median ms':>10} {'p99 ms':>8}")
+    print(f"{'path':<56} {'median ms':>10} {'p99 ms':>8}")
     rows = [
         ("zenoh, 2 processes (bench_transport)", lat_z),
         ("ROS 1 bridge: rospy node <-> bridge <-> bus", lat_r),
+        ("ROS 1 bridge attached: rospy <-> bridge <-> zenoh <-> node", lat_a),
     ]
     for name, lat in rows:
-        print(f"{name:<44} {statistics.median(lat) * 1e3:>10.2f} {_p(lat, 0.99) * 1e3:>8.2f}")
-    print(
-        f"ratio ROS / zenoh: median {statistics.median(lat_r) / statistics.median(lat_z):.1f}x, "
-        f"p99 {_p(lat_r, 0.99) / _p(lat_z, 0.99):.1f}x"
-    )
+        print(f"{name:<56} {statistics.median(lat) * 1e3:>10.2f} {_p(lat, 0.99) * 1e3:>8.2f}")
+    for name, lat in (("ROS", lat_r), ("attached", lat_a)):
+        print(
+            f"ratio {name} / zenoh: median "
+            f"{statistics.median(lat) / statistics.median(lat_z):.1f}x, "
+            f"p99 {_p(lat, 0.99) / _p(lat_z, 0.99):.1f}x"
+        )
     targets = Targets("bench_ros_latency")
     med, p99 = statistics.median(lat_r), _p(lat_r, 0.99)
     targets.check(

@@ -19,6 +19,7 @@ import socket
 import subprocess
 import time
 from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
@@ -133,8 +134,9 @@ def kill_group(process: ManagedProcess) -> None:
         pass  # the group is gone
 
 
+@contextmanager
 def running_master(home: Path) -> Iterator[RosMaster]:
-    """Yield a started roscore; stop it and every child started through it, whatever happens."""
+    """A started roscore; stops it and every child started through it, whatever happens."""
     master = RosMaster(home)
     try:
         yield master.start()
@@ -144,7 +146,8 @@ def running_master(home: Path) -> Iterator[RosMaster]:
 
 @pytest.fixture
 def ros_master(tmp_path: Path) -> Iterator[RosMaster]:
-    yield from running_master(tmp_path / "ros")
+    with running_master(tmp_path / "ros") as master:
+        yield master
 
 
 def bridge_process(
@@ -218,6 +221,44 @@ def rosservice_list(master: RosMaster) -> set[str]:
         check=True,
     )
     return set(done.stdout.split())
+
+
+def check_probe_report(report: dict) -> None:
+    """Check ``topic_probe.py``'s report: sensor rates within 10 % of the simulator's, frames."""
+    from auranav.sim.config import SimConfig
+
+    rates = SimConfig().rates
+    expected = {
+        f"/{ROBOT}/odom": rates.odom_hz,
+        f"/{ROBOT}/pose": rates.tracking_hz,
+        f"/{ROBOT}/proximity_ring/values": rates.ring_hz,
+        f"/{ROBOT}/proximity_floor/values": rates.floor_publish_hz,
+        f"/{ROBOT}/rfid_tag_list": rates.rfid_hz,
+        "/tf": rates.odom_hz,
+    }
+    for topic, hz in expected.items():
+        measured = report["rates_hz"][topic]
+        assert abs(measured - hz) <= 0.1 * hz, f"{topic}: {measured:.2f} Hz, expected {hz} Hz"
+    assert report["odom_frames"] == [f"{ROBOT}/odom", f"{ROBOT}/base_link"]
+    assert report["tf_frames"] == [f"{ROBOT}/odom", f"{ROBOT}/base_link"]
+    assert report["pose_frame"] == "map"
+    assert report["ring_len"] == 8 and report["floor_len"] == 4
+
+
+def check_leg_to_gateway(report: dict) -> None:
+    """Check ``schema_client.py 1000 2000``'s report: move_to_target ended at 1002 (ASCEND)."""
+    assert report["state_code"] == 3, report  # actionlib_msgs/GoalStatus.SUCCEEDED
+    assert report["success"] is True
+    assert report["event"] == "ascend" and report["tag_id"] == 1002, report
+    assert report["next_leg_key"], report
+
+
+def check_cancelled_order(report: dict) -> None:
+    """Check ``order_cancel.py``'s report: cancelled while running, once; unknown id refused."""
+    assert report["before"] == "running", report
+    assert report["cancelled"] == "cancelled" and "test" in report["reason"], report
+    assert report["again"] == "cancelled" and report["final"] == "cancelled", report
+    assert "9999" in report["unknown"], report
 
 
 def json_line(process: ManagedProcess, timeout_s: float) -> dict:

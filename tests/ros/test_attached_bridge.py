@@ -7,7 +7,10 @@ process of its own); a roscore of the test's own runs on another free loopback p
 the ROS side sees comes through zenoh: the topics (types; rates counted against the fleet's
 clock, which the bridge publishes on ``/clock``), amiro1's motor schemas (a rospy
 SimpleActionClient runs ``/amiro1/call_move_to_target`` to success on the controller process)
-and the mission planner's services (an order submitted, cancelled, queried).
+and the mission planner's services (an order submitted, cancelled, queried). Mode robot: a
+fleet of amiro1's controller and the planner, no simulator; the robot is a rospy node
+(``nodes/robot_node.py``) and the attached bridge carries its sensors onto zenoh and the
+controller's drive commands back to ROS, through a whole order submitted over ROS.
 
 Robust on a loaded machine: the fleet and the bridge run at raised priority (the harness's
 niceness; the tests run as root), every wait is long and ends as soon as its event comes, and
@@ -27,6 +30,9 @@ from ros_harness import (
     START_TIMEOUT_S,
     TOPIC_TYPES,
     RosMaster,
+    check_cancelled_order,
+    check_leg_to_gateway,
+    check_probe_report,
     json_line,
     published_types,
     requires_ros,
@@ -41,7 +47,6 @@ from fleet_harness import SCENARIO, STARTUP_S, Fleet  # noqa: E402
 
 from auranav.bus.zenoh_config import free_loopback_endpoint  # noqa: E402
 from auranav.runtime.processes import ManagedProcess, auranav_command  # noqa: E402
-from auranav.sim.config import SimConfig  # noqa: E402
 
 pytestmark = [pytest.mark.slow, requires_ros, pytest.mark.timeout(600)]
 
@@ -68,7 +73,8 @@ CLIENT_TIMEOUT_S = 240.0
 
 @pytest.fixture(scope="module")
 def master(tmp_path_factory: pytest.TempPathFactory) -> Iterator[RosMaster]:
-    yield from running_master(tmp_path_factory.mktemp("attached_ros"))
+    with running_master(tmp_path_factory.mktemp("attached_ros")) as ros_master:
+        yield ros_master
 
 
 @pytest.fixture(scope="module")
@@ -115,22 +121,7 @@ def test_topics_types_and_rates_on_the_fleet_clock(
     assert {"/mission/submit", "/mission/status", "/mission/cancel"} <= rosservice_list(master)
     probe = ros_node(master, fleet.directory, "topic_probe.py", ROBOT, "1.0", "10.0")
     report = json_line(probe, timeout_s=CLIENT_TIMEOUT_S)
-    rates = SimConfig().rates
-    expected = {
-        f"/{ROBOT}/odom": rates.odom_hz,
-        f"/{ROBOT}/pose": rates.tracking_hz,
-        f"/{ROBOT}/proximity_ring/values": rates.ring_hz,
-        f"/{ROBOT}/proximity_floor/values": rates.floor_publish_hz,
-        f"/{ROBOT}/rfid_tag_list": rates.rfid_hz,
-        "/tf": rates.odom_hz,
-    }
-    for topic, hz in expected.items():
-        measured = report["rates_hz"][topic]
-        assert abs(measured - hz) <= 0.1 * hz, f"{topic}: {measured:.2f} Hz, expected {hz} Hz"
-    assert report["odom_frames"] == [f"{ROBOT}/odom", f"{ROBOT}/base_link"]
-    assert report["tf_frames"] == [f"{ROBOT}/odom", f"{ROBOT}/base_link"]
-    assert report["pose_frame"] == "map"
-    assert report["ring_len"] == 8 and report["floor_len"] == 4
+    check_probe_report(report)
 
 
 def test_simple_action_client_runs_move_to_target_through_zenoh(
@@ -142,10 +133,7 @@ def test_simple_action_client_runs_move_to_target_through_zenoh(
         master, fleet.directory, "schema_client.py", ROBOT, "1000", "2000", str(CLIENT_TIMEOUT_S)
     )
     report = json_line(client, timeout_s=CLIENT_TIMEOUT_S + 60)
-    assert report["state_code"] == 3, report  # actionlib_msgs/GoalStatus.SUCCEEDED
-    assert report["success"] is True
-    assert report["event"] == "ascend" and report["tag_id"] == 1002, report
-    assert report["next_leg_key"], report
+    check_leg_to_gateway(report)
 
 
 def test_mission_services_reach_the_fleet_planner(
@@ -157,8 +145,62 @@ def test_mission_services_reach_the_fleet_planner(
         master, fleet.directory, "order_cancel.py", ROBOT, "Stock 2", str(CLIENT_TIMEOUT_S)
     )
     report = json_line(client, timeout_s=CLIENT_TIMEOUT_S + 60)
-    assert report["before"] == "running", report
-    assert report["cancelled"] == "cancelled" and "test" in report["reason"], report
-    assert report["again"] == "cancelled" and report["final"] == "cancelled", report
-    assert "9999" in report["unknown"], report
+    check_cancelled_order(report)
     assert f"{ROBOT} -> Stock 2: cancelled test" in fleet.log("planner")  # over zenoh
+
+
+ROBOT_LAUNCH = """
+scenario: {scenario}
+robots: 1
+speed: 1.0
+data_dir: data
+grace_s: 10
+nice: -5
+machines:
+  local: {{hub: {hub}}}
+nodes:
+  - {{kind: planner}}
+  - {{kind: controller, robot: all}}
+"""
+"""Mode robot: amiro1's schema controller and the planner (its plan sequencer) as processes, no
+simulator: the robot lives in ROS and the bridge publishes its sensors on zenoh."""
+
+
+def test_mode_robot_attached_drives_a_ros_robot_through_an_order(
+    tmp_path_factory: pytest.TempPathFactory,
+) -> None:
+    directory = tmp_path_factory.mktemp("attached_robot")
+    with running_master(directory / "ros") as ros_master:
+        robot = ros_master.start_process(
+            "robot_node",
+            [sys.executable, str(Path(__file__).parent / "nodes" / "robot_node.py")]
+            + [str(SCENARIO), ROBOT],
+            directory,
+        )
+        robot.wait_for_line("^READY robot_node", START_TIMEOUT_S)
+        fleet = Fleet(directory, free_loopback_endpoint(), ROBOT_LAUNCH)
+        try:
+            fleet.launcher.start()
+            fleet.launcher.wait_for_line("hub on ", STARTUP_S)
+            bridge = ros_master.start_process(
+                "bridge",
+                auranav_command(
+                    *("ros", "bridge", "--mode", "robot", "--attach", "--hub", fleet.hub),
+                    *("--scenario", str(SCENARIO), "--robots", "1"),
+                ),
+                directory,
+                nice=BRIDGE_NICE,
+            )
+            # the planner and the controller are READY only once the bridge feeds them
+            fleet.launcher.wait_for_line("fleet up", STARTUP_S)
+            bridge.wait_for_line(r"^READY ros_bridge", START_TIMEOUT_S)
+            client = ros_node(
+                ros_master, directory, "order_client.py", ROBOT, "Stock 2", str(CLIENT_TIMEOUT_S)
+            )
+            done = json_line(client, CLIENT_TIMEOUT_S + 60)
+            assert done["status"] == "succeeded", done
+            assert done["target_tag"] == 2000
+            assert any(line == "TAG 2000" for line in robot.output), "the robot never read 2000"
+            assert "amiro1: re-localised at" in fleet.log("planner")  # its pose came over zenoh
+        finally:
+            fleet.close()

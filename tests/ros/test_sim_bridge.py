@@ -15,6 +15,9 @@ from ros_harness import (
     TOPIC_TYPES,
     RosMaster,
     bridge_process,
+    check_cancelled_order,
+    check_leg_to_gateway,
+    check_probe_report,
     json_line,
     published_types,
     requires_ros,
@@ -22,8 +25,6 @@ from ros_harness import (
     rosservice_list,
     rostopic,
 )
-
-from auranav.sim.config import SimConfig
 
 pytestmark = [pytest.mark.slow, requires_ros]
 
@@ -41,22 +42,7 @@ def test_topics_types_rates_and_frames(ros_master: RosMaster, tmp_path: Path) ->
         report = json_line(probe, timeout_s=240)
     finally:
         bridge.stop()
-    rates = SimConfig().rates
-    expected = {
-        f"/{ROBOT}/odom": rates.odom_hz,
-        f"/{ROBOT}/pose": rates.tracking_hz,
-        f"/{ROBOT}/proximity_ring/values": rates.ring_hz,
-        f"/{ROBOT}/proximity_floor/values": rates.floor_publish_hz,
-        f"/{ROBOT}/rfid_tag_list": rates.rfid_hz,
-        "/tf": rates.odom_hz,
-    }
-    for topic, hz in expected.items():
-        measured = report["rates_hz"][topic]
-        assert abs(measured - hz) <= 0.1 * hz, f"{topic}: {measured:.2f} Hz, expected {hz} Hz"
-    assert report["odom_frames"] == [f"{ROBOT}/odom", f"{ROBOT}/base_link"]
-    assert report["tf_frames"] == [f"{ROBOT}/odom", f"{ROBOT}/base_link"]
-    assert report["pose_frame"] == "map"
-    assert report["ring_len"] == 8 and report["floor_len"] == 4
+    check_probe_report(report)
 
 
 def test_simple_action_client_runs_move_to_target(ros_master: RosMaster, tmp_path: Path) -> None:
@@ -68,10 +54,7 @@ def test_simple_action_client_runs_move_to_target(ros_master: RosMaster, tmp_pat
         report = json_line(client, timeout_s=300)
     finally:
         bridge.stop()
-    assert report["state_code"] == 3, report  # actionlib_msgs/GoalStatus.SUCCEEDED
-    assert report["success"] is True
-    assert report["event"] == "ascend" and report["tag_id"] == 1002, report
-    assert report["next_leg_key"], report
+    check_leg_to_gateway(report)
 
 
 def test_an_order_is_cancelled_over_ros(ros_master: RosMaster, tmp_path: Path) -> None:
@@ -82,7 +65,4 @@ def test_an_order_is_cancelled_over_ros(ros_master: RosMaster, tmp_path: Path) -
         report = json_line(client, timeout_s=300)
     finally:
         bridge.stop()
-    assert report["before"] == "running", report
-    assert report["cancelled"] == "cancelled" and "test" in report["reason"], report
-    assert report["again"] == "cancelled" and report["final"] == "cancelled", report
-    assert "9999" in report["unknown"], report
+    check_cancelled_order(report)
