@@ -6,6 +6,10 @@ web server (on a free loopback port) and recorded by ``auranav record`` in its o
 order submitted through the view's HTTP API goes to the mission planner over zenoh and is
 followed to its end; a bad station answers with the planner's one-line error; the recording
 holds the robots' poses, plan states and the order's events.
+
+The order sends amiro2 to Assembly 1, where amiro3 stands without an order: the planner parks
+amiro3 elsewhere (as the in-process runner does), else amiro2 would wait behind it on the side
+track until the order's time limit. The recorder is stopped (SIGTERM) once the order has ended.
 """
 
 from __future__ import annotations
@@ -61,10 +65,6 @@ def post(url: str, body: dict) -> tuple[int, dict]:
         return error.code, json.loads(error.read())
 
 
-@pytest.mark.skip(
-    reason="open defect: on main after the runtime merges the distributed order does not end "
-    "within the test's wait (seen twice on 2026-12-18, clean clone and main); see the closing note"
-)
 def test_issue_14_view_and_record_a_distributed_fleet(fleet: Fleet) -> None:
     out = fleet.directory / "fleet.mcap"
     recorder = fleet.client_process(
@@ -76,7 +76,7 @@ def test_issue_14_view_and_record_a_distributed_fleet(fleet: Fleet) -> None:
         "--speed",
         str(fleet.speed),
         "--duration",
-        "90",
+        "300",  # a bound only: SIGTERM ends it once the order has ended
     )
     scenario = NodeSpec("hub", scenario=str(SCENARIO)).load_scenario()
     settings = replace(ZenohSettings.from_env(), hub=fleet.hub)
@@ -105,11 +105,14 @@ def test_issue_14_view_and_record_a_distributed_fleet(fleet: Fleet) -> None:
             time.sleep(0.5)
         # the order ends (whether it succeeds depends on the loaded fleet, not on the view)
         final = order_line(report)
+        assert "parking: amiro3 parks on " in fleet.log("planner")  # off the needed station
         states = {r.name: r.state for r in frame.robots}
         assert set(states) == {"amiro1", "amiro2", "amiro3"}
     finally:
         view.stop()
-    code = recorder.wait(timeout_s=240)  # it records 90 s of wall time, then writes the file
+    time.sleep(2.0)  # the order's end reaches the recorder's next frame (10 Hz) too
+    assert recorder.alive(), recorder.output
+    code = recorder.stop(grace_s=120)  # SIGTERM ends the recording; the file is kept
     assert code == 0, recorder.output
     assert out.exists(), recorder.output
     with out.open("rb") as stream:

@@ -67,8 +67,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
         "record",
         help="record a running fleet to an MCAP file (opens in Foxglove)",
         description="Join the running fleet's hub, watch every robot (tracking fixes, motor "
-        "actions, plan states, sensors) and the orders, and write them to FILE until Ctrl-C "
-        "or --duration. The file is moved into place when the recording ends.",
+        "actions, plan states, sensors) and the orders, and write them to FILE until Ctrl-C, "
+        "SIGTERM or --duration. The file is moved into place when the recording ends.",
     )
     p.add_argument("file", help="output file (.mcap)")
     p.add_argument("--duration", type=float, metavar="S", help="stop after S seconds")
@@ -80,7 +80,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
 
 
 def run(args: argparse.Namespace) -> int:
-    """Record until Ctrl-C or the duration.
+    """Record until Ctrl-C, SIGTERM or the duration.
 
     Parameters
     ----------
@@ -92,6 +92,7 @@ def run(args: argparse.Namespace) -> int:
     int
         0 when a recording was written.
     """
+    from auranav.runtime.stop_signals import stopped_by_signals
     from auranav.scenario.recorder import Recorder, open_output
 
     path = Path(args.file)
@@ -110,17 +111,16 @@ def run(args: argparse.Namespace) -> int:
             observer=fleet.observer,
             poses=fleet.poses,
             orders=fleet.orders.orders,
+            reservations=fleet.reservations,
             rate_hz=args.rate,
         )
         recorder.add_to(fleet.executor)
-        with recorder:
-            try:
-                if args.duration is None:
-                    fleet.executor.spin()
-                else:
-                    fleet.executor.run_for(args.duration * args.speed)
-            except KeyboardInterrupt:
-                pass  # Ctrl-C ends the recording; the file is kept
+        # Ctrl-C or SIGTERM ends the recording as its duration does: the file is kept
+        with recorder, stopped_by_signals(fleet.executor.stop):
+            if args.duration is None:
+                fleet.executor.spin()
+            else:
+                fleet.executor.run_for(args.duration * args.speed)
     finally:
         fleet.close()
     print(f"wrote {path} ({recorder.frames} frames)")

@@ -1,4 +1,4 @@
-"""Bus messages of the planning layer: plan state, transport orders, traffic permits.
+"""Bus messages of the planning layer: plan state, transport orders, traffic permits, reservations.
 
 Plain data in SI units (see :mod:`auranav.bus.messages`); extend the bus registry with
 :data:`PLANNING_MESSAGE_TYPES` to send them to another process.
@@ -241,6 +241,40 @@ class PermitAnswer(Message):
     stay: bool = False
 
 
+@dataclass(frozen=True, slots=True)
+class Reservation(Message):
+    """A shared place the traffic manager has granted to a robot.
+
+    Parameters
+    ----------
+    place : str
+        What is held, for humans (``"spur of Stock 1"``).
+    robot : str
+        Who holds it.
+    """
+
+    TYPE_NAME: ClassVar[str] = "planning.Reservation"
+    place: str
+    robot: str
+
+
+@dataclass(frozen=True, slots=True)
+class TrafficReservations(Message):
+    """Every shared place held now (topic :data:`TRAFFIC_RESERVATIONS`, published at a low rate).
+
+    Parameters
+    ----------
+    held : tuple of Reservation
+        The places and their holders (empty: nothing is held).
+    stamp_s : float
+        Bus time of the state, seconds.
+    """
+
+    TYPE_NAME: ClassVar[str] = "planning.TrafficReservations"
+    held: tuple[Reservation, ...]
+    stamp_s: float
+
+
 PLANNING_MESSAGE_TYPES: tuple[type[Message], ...] = (
     PlanState,
     SubmitOrder,
@@ -249,6 +283,8 @@ PLANNING_MESSAGE_TYPES: tuple[type[Message], ...] = (
     OrderReport,
     PermitRequest,
     PermitAnswer,
+    Reservation,
+    TrafficReservations,
 )
 """Message types the planning layer adds to the bus registry."""
 
@@ -260,6 +296,8 @@ MISSION_CANCEL = "/mission/cancel"
 """Service: CancelOrder -> OrderReport (CANCELLED, or the report of an order that had ended)."""
 TRAFFIC_PERMIT = "/traffic/permit"
 """Service: PermitRequest -> PermitAnswer."""
+TRAFFIC_RESERVATIONS = "/traffic/reservations"
+"""Topic: TrafficReservations, the traffic manager's held places (for the view and recorder)."""
 TRAFFIC_SENDER = "traffic"
 """Sender name of the traffic hold on ``/R/feedback`` (factor 0 holds, 1 releases)."""
 ESCAPE_SENDER = "escape"

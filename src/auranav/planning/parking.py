@@ -24,6 +24,7 @@ import logging
 import math
 from collections.abc import Callable
 
+from auranav.bus.executor import Executor, Job
 from auranav.planning.messages import OrderReport, OrderStatus
 from auranav.planning.mission_planner import MissionPlanner
 from auranav.planning.traffic_manager import TrafficManager
@@ -34,6 +35,8 @@ _log = logging.getLogger(__name__)
 
 PARKERS_PER_STATION = 2
 """Most robots parked on one one-way station's side track (one on it, one waiting behind)."""
+PARK_CHECK_HZ = 1.0
+"""Rate at which robots without orders are checked for parking."""
 
 
 class FleetParking:
@@ -90,6 +93,20 @@ class FleetParking:
         elif report.status is OrderStatus.FAILED and report.started_s >= 0:
             self._lost.add(report.robot)  # it stands where it failed, not at its last tag
         self.traffic.needed_stations = self.needed()
+
+    def add_to(self, executor: Executor) -> Job:
+        """Schedule :meth:`tick` at :data:`PARK_CHECK_HZ` on ``executor``.
+
+        Parameters
+        ----------
+        executor : Executor
+            The executor of the mission planner's bus.
+
+        Returns
+        -------
+        Job
+        """
+        return executor.add(self.tick, rate_hz=PARK_CHECK_HZ, name="parking")
 
     def relocate(self, robot: str) -> None:
         """Plan a robot whose order failed from its live pose, if it stands on the loop.

@@ -16,13 +16,11 @@ from __future__ import annotations
 
 import logging
 import os
-import signal
 import sys
 import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from types import FrameType
 
 from auranav.bus.codec import Codec
 from auranav.bus.zenoh_liveliness import AliveEvent
@@ -36,6 +34,7 @@ from auranav.runtime.processes import (
     set_niceness,
 )
 from auranav.runtime.registry import runtime_registry
+from auranav.runtime.stop_signals import stopped_by_signals
 
 READY_TIMEOUT_S = 300.0
 """Longest wait for a node's ``READY`` line (imports and route graph of several nodes starting at
@@ -176,9 +175,6 @@ class Launcher:
         """Make :meth:`run` shut the fleet down (safe from a signal handler)."""
         self._stop.set()
 
-    def _on_signal(self, signum: int, frame: FrameType | None) -> None:
-        self.request_stop()
-
     def start(self) -> None:
         """Open the hub and start every node, waiting for each one's ``READY``.
 
@@ -299,19 +295,14 @@ class Launcher:
         int
             0 after a clean shutdown, 1 if a node failed to start.
         """
-        previous = {
-            signum: signal.signal(signum, self._on_signal)
-            for signum in (signal.SIGTERM, signal.SIGINT)
-        }
-        try:
+        with stopped_by_signals(self.request_stop):
             try:
-                self.start()
-            except ProcessError as exc:
-                _log.error("%s", exc)
-                return 0 if self._stop.is_set() else 1
-            self.watch()
-            return 0
-        finally:
-            self.stop()
-            for signum, handler in previous.items():
-                signal.signal(signum, handler)
+                try:
+                    self.start()
+                except ProcessError as exc:
+                    _log.error("%s", exc)
+                    return 0 if self._stop.is_set() else 1
+                self.watch()
+                return 0
+            finally:
+                self.stop()

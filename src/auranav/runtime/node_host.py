@@ -23,11 +23,9 @@ from __future__ import annotations
 
 import logging
 import os
-import signal
 import sys
 import threading
 from collections.abc import Callable
-from types import FrameType
 
 from auranav.bus.bus import Bus
 from auranav.bus.clock import WallClock
@@ -38,6 +36,7 @@ from auranav.bus.zenoh_config import ZenohSettings
 from auranav.bus.zenoh_liveliness import ComponentId
 from auranav.bus.zenoh_transport import ZenohTransport
 from auranav.runtime.registry import runtime_registry
+from auranav.runtime.stop_signals import stopped_by_signals
 
 STOP_CHECK_HZ = 20.0
 """Rate at which a node re-checks for a stop request (one that came before the spin started)."""
@@ -138,9 +137,6 @@ class NodeHost:
         if self._stop.is_set():
             self.executor.stop()
 
-    def _on_signal(self, signum: int, frame: FrameType | None) -> None:
-        self.request_stop()
-
     def run(self) -> int:
         """Spin until SIGTERM/SIGINT (or :meth:`request_stop`), then close the transport.
 
@@ -149,24 +145,17 @@ class NodeHost:
         int
             Exit code 0.
         """
-        previous = {
-            signum: signal.signal(signum, self._on_signal)
-            for signum in (signal.SIGTERM, signal.SIGINT)
-        }
-        try:
-            if self._catch_up():
-                for component in self._tokens:
-                    self.transport.declare_alive(component)
-                print(f"READY {self.name} pid {os.getpid()}", flush=True)
-            while not self._stop.is_set():
-                self.executor.spin()
-        finally:
-            # handlers stay until the transport is closed: a second SIGTERM during the shutdown
-            # must not kill the process half-way (exit code -15 instead of 0)
+        # the handlers stay until the transport is closed: a second SIGTERM during the shutdown
+        # must not kill the process half-way (exit code -15 instead of 0)
+        with stopped_by_signals(self.request_stop):
             try:
+                if self._catch_up():
+                    for component in self._tokens:
+                        self.transport.declare_alive(component)
+                    print(f"READY {self.name} pid {os.getpid()}", flush=True)
+                while not self._stop.is_set():
+                    self.executor.spin()
+            finally:
                 self.transport.close()
                 _log.info("%s stopped", self.name)
-            finally:
-                for signum, handler in previous.items():
-                    signal.signal(signum, handler)
         return 0

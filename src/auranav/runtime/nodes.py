@@ -7,9 +7,11 @@ kind           components (liveliness tokens)
 ``sim``        the simulator and its bus driver on the wall clock (``_fleet/simulator``)
 ``controller`` a robot's schema controller: all five motor schemas, or ``--schemas`` a
                subset, e.g. one schema per process as in the thesis (``R/<schema>`` each)
-``planner``    mission planner (orders in the store of ``--data-dir``), beacon and traffic
-               manager; every robot's plan sequencer and schema guard too, unless
-               ``--remote-sequencers`` (``_fleet/mission_planner``, ``R/plan_sequencer``)
+``planner``    mission planner (orders in the store of ``--data-dir``), beacon, traffic
+               manager (its reservations on ``/traffic/reservations``) and parking (as in
+               the in-process runner); every robot's plan
+               sequencer and schema guard too, unless ``--remote-sequencers``
+               (``_fleet/mission_planner``, ``R/plan_sequencer``)
 ``sequencer``  one robot's plan sequencer and schema guard and a beacon replica, driven by
                the planner over ``/R/drive_plan`` (``R/plan_sequencer``): a planner that
                dies leaves the robot driving its plan
@@ -57,9 +59,11 @@ from auranav.planning.messages import (
     plan_state_topic,
 )
 from auranav.planning.mission_planner import MissionPlanner, PlanDriver
+from auranav.planning.parking import FleetParking
 from auranav.planning.path_sequencer import PathSequencer
 from auranav.planning.plan_sequencer import PlanSequencer
 from auranav.planning.progress import Progress, ProgressMonitor
+from auranav.planning.reservation_feed import publish_reservations
 from auranav.planning.traffic_manager import TrafficManager, serve_traffic
 from auranav.planning.traffic_map import traffic_map_from_graph
 from auranav.planning.world_topology import WorldTopology
@@ -454,6 +458,7 @@ def _planner(
     traffic.attach(bus, robots)
     traffic.add_to(executor)
     serve_traffic(bus, traffic)
+    publish_reservations(bus, traffic, executor)  # for auranav view and record
     store = OrderStore.in_directory(data_dir)
     planner = MissionPlanner(path_sequencer, bus.clock, config)
     mission = PersistentMissionPlanner(planner, store)
@@ -496,6 +501,11 @@ def _planner(
             releases[name].publish(Feedback(TRAFFIC_SENDER, None, 1.0, bus.clock.now_s()))
         planner.locate = partial(_locate, world, topology, poses, config.pose_max_age_s)
         planner.add_to(executor)
+        # robots without orders leave spurs and stations a running order needs, as in-process
+        # (the parking orders go to the planner directly: they are not kept in the store)
+        parking = FleetParking(planner, traffic, topology, scenario.time_limit_s)
+        parking.add_to(executor)
+        executor.add(partial(_log_parking, parking, {}), rate_hz=1.0, name="parking-log")
         mission.serve(bus)
         mission.restore()
         executor.add(mission.record_steps, rate_hz=STEP_RECORD_HZ, name="order-steps")
@@ -509,6 +519,14 @@ def _planner(
     host.declare_alive(ComponentId(FLEET, "mission_planner"))
     _log.info("mission planner: robots %s, orders in %s", ", ".join(robots), store.path)
     return PlannerParts(mission, sequencers, guards)
+
+
+def _log_parking(parking: FleetParking, logged: dict[str, str]) -> None:
+    """Log where each robot without orders parks or stays, once per change (the run log)."""
+    for robot, note in parking.parked.items():
+        if logged.get(robot) != note:
+            logged[robot] = note
+            _log.info("parking: %s %s", robot, note)
 
 
 def _hold_spur_again(traffic: TrafficManager, robot: str, position_m: tuple[float, float]) -> None:

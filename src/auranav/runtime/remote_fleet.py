@@ -6,7 +6,8 @@ route graph and the robots without asking), watches every robot's topics
 (:class:`~auranav.scenario.fleet_observer.FleetObserver`: plan states, motor actions, feedback,
 odometry, sensor readings; poses from the tracking fixes ``/R/pose``) and follows the orders
 (:class:`~auranav.runtime.order_poller.OrderPoller`). ``auranav record`` records it,
-``auranav view`` shows it. Reservations are not visible from outside the planner's process.
+``auranav view`` shows it. The traffic manager's reservations come from the planner's
+``/traffic/reservations`` topic (:mod:`auranav.planning.reservation_feed`).
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 from auranav.bus.zenoh_config import ZenohSettings
+from auranav.planning.messages import TRAFFIC_RESERVATIONS, Reservation, TrafficReservations
 from auranav.runtime.client import FleetClient
 from auranav.runtime.order_poller import OrderPoller
 from auranav.scenario.fleet_frame import FleetFrame
@@ -21,6 +23,9 @@ from auranav.scenario.fleet_observer import FleetObserver, Pose
 from auranav.scenario.recorder import RecordingScene
 from auranav.scenario.spec import Scenario
 from auranav.world.route_graph import build_route_graph
+
+RESERVATIONS_MAX_AGE_S = 10.0
+"""Reservations older than this (bus seconds) are not shown: the planner is gone or starved."""
 
 
 class RemoteFleet:
@@ -52,6 +57,7 @@ class RemoteFleet:
         self.observer = FleetObserver(self.bus, robots)
         self.orders = OrderPoller(self.bus)
         self.orders.add_to(self.executor)
+        self._reservations = self.bus.latest(TRAFFIC_RESERVATIONS, TrafficReservations)
 
     def poses(self) -> Mapping[str, Pose] | None:
         """Return the latest tracking fix of every robot heard (None before the first).
@@ -67,6 +73,18 @@ class RemoteFleet:
                 out[robot] = pose
         return out or None
 
+    def reservations(self) -> tuple[Reservation, ...]:
+        """Return the places the traffic manager holds, from its latest fresh message.
+
+        Returns
+        -------
+        tuple of Reservation
+            Empty before the first message or when the latest is older than
+            :data:`RESERVATIONS_MAX_AGE_S`.
+        """
+        latest = self._reservations.fresh(RESERVATIONS_MAX_AGE_S)
+        return () if latest is None else latest.held
+
     def snapshot(self) -> FleetFrame | None:
         """Return the fleet now (None before any robot's pose was heard).
 
@@ -77,7 +95,9 @@ class RemoteFleet:
         poses = self.poses()
         if poses is None:
             return None
-        return self.observer.snapshot(poses, orders=self.orders.orders())
+        return self.observer.snapshot(
+            poses, orders=self.orders.orders(), reservations=self.reservations()
+        )
 
     def close(self) -> None:
         """Leave the fleet."""

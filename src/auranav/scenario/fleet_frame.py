@@ -13,7 +13,9 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-from auranav.planning.messages import OrderReport, PlanState
+from auranav.planning.messages import OrderReport, PlanState, Reservation
+
+__all__ = ["FleetFrame", "Reservation", "RobotSnapshot", "order_json"]
 
 
 @dataclass(frozen=True)
@@ -114,22 +116,6 @@ class RobotSnapshot:
             "rfid_tags": list(self.rfid_tags),
             "note": self.note,
         }
-
-
-@dataclass(frozen=True)
-class Reservation:
-    """A shared place the traffic manager has granted to a robot.
-
-    Parameters
-    ----------
-    place : str
-        What is held, for humans (``"spur of Stock 1"``).
-    robot : str
-        Who holds it.
-    """
-
-    place: str
-    robot: str
 
 
 @dataclass(frozen=True)

@@ -35,6 +35,7 @@ from auranav.planning.mission_planner import MissionPlanner, order_leg_keys
 from auranav.planning.parking import FleetParking
 from auranav.planning.path_sequencer import PathSequencer, PlanningError
 from auranav.planning.plan_sequencer import PlanSequencer
+from auranav.planning.reservation_feed import held_places
 from auranav.planning.traffic_manager import TrafficManager, serve_traffic
 from auranav.planning.traffic_map import traffic_map_from_graph
 from auranav.planning.world_topology import WorldTopology
@@ -69,8 +70,6 @@ _log = logging.getLogger(__name__)
 
 START_ON_STATION_M = 0.02
 """A robot starting this close to a station tag starts on that station."""
-PARK_CHECK_HZ = 1.0
-"""Rate at which robots without orders are checked for parking."""
 ACTIVITY_HZ = 5.0
 """Rate at which each robot's activity (moving, following, ...) is sampled."""
 
@@ -217,7 +216,7 @@ class FleetRun:
             scenario.time_limit_s,
             has_more=lambda robot: bool(self._pending.get(robot)),
         )
-        executor.add(self.parking.tick, rate_hz=PARK_CHECK_HZ, name="parking")
+        self.parking.add_to(executor)
 
     # --- wiring helpers -------------------------------------------------------------------------
 
@@ -434,13 +433,7 @@ class FleetRun:
         -------
         list of Reservation
         """
-        out = []
-        for track in self.traffic.map.side_tracks:
-            if track.two_way:
-                holder = self.traffic.spur_holder(track.station_tag)
-                if holder is not None:
-                    out.append(Reservation(f"spur of {track.station}", holder))
-        return out
+        return list(held_places(self.traffic))
 
     def scene(self) -> RecordingScene:
         """Return the world, route graph and robots of this run (for recordings and views).
