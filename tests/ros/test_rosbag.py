@@ -29,7 +29,7 @@ def test_rosbag_must_name_a_bag_file(tmp_path: Path, capsys: pytest.CaptureFixtu
 @pytest.mark.slow
 def test_a_run_as_a_bag_readable_by_rosbag(tmp_path: Path) -> None:
     from auranav.ros.debian_ros import module
-    from auranav.ros.rosbag_output import RosbagOutput, record_fleet_run
+    from auranav.ros.rosbag_output import RosbagOutput
     from auranav.scenario.runner import FleetRun
     from auranav.scenario.spec import load_scenario
 
@@ -38,8 +38,7 @@ def test_a_run_as_a_bag_readable_by_rosbag(tmp_path: Path) -> None:
     path = tmp_path / "run.bag"
     odoms = []
     fleet.rig.bus.subscribe("/amiro1/odom", Odometry, odoms.append)
-    with RosbagOutput(path) as bag:
-        record_fleet_run(fleet, bag)
+    with fleet.recorder([RosbagOutput(path)]):  # the run's one recorder, the bag its output
         fleet.run()
     assert not [p for p in tmp_path.iterdir() if p.name != "run.bag"], "temporary file left"
     info = yaml.safe_load(
@@ -58,7 +57,7 @@ def test_a_run_as_a_bag_readable_by_rosbag(tmp_path: Path) -> None:
     assert types["/amiro1/cmd_vel"] == "geometry_msgs/Twist"
     assert types["/amiro1/proximity_ring/values"] == "std_msgs/UInt16MultiArray"
     assert types["/tf"] == "tf2_msgs/TFMessage"
-    assert types["/rosout"] == "rosgraph_msgs/Log"  # the order's report
+    assert types["/rosout"] == "rosgraph_msgs/Log"  # the recorder's log
     for topic, hz in (
         ("/amiro1/odom", rates.odom_hz),
         ("/amiro1/proximity_floor/values", rates.floor_publish_hz),
@@ -70,6 +69,13 @@ def test_a_run_as_a_bag_readable_by_rosbag(tmp_path: Path) -> None:
     rosbag = module("rosbag")
     with rosbag.Bag(str(path)) as reader:
         read = [(m, t) for _, m, t in reader.read_messages(topics=["/amiro1/odom"])]
+        logs = [(m.name, m.msg) for _, m, _ in reader.read_messages(topics=["/rosout"])]
+    # the recorder's log, as the MCAP file's /events has it: order changes and plan states
+    assert any(
+        source == "mission" and text.startswith("order 1 amiro1 -> ") and text.endswith(": running")
+        for source, text in logs
+    ), logs[:5]
+    assert any(source == "amiro1" and text.startswith("navigate_to") for source, text in logs)
     assert len(read) == len(odoms)
     for (message, t), odom in zip(read, odoms, strict=True):
         assert t.to_sec() == pytest.approx(odom.stamp_s, abs=1e-6)

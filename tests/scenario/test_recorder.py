@@ -9,6 +9,7 @@ summary, the Gantt chart's colours).
 
 from __future__ import annotations
 
+import math
 from collections import Counter
 from pathlib import Path
 
@@ -18,11 +19,20 @@ from mcap.reader import make_reader
 from mcap_protobuf.decoder import DecoderFactory
 from PIL import Image
 
+from auranav.bus.messages import Message, Odometry
 from auranav.cli import main
 from auranav.errors import InputError
+from auranav.scenario.fleet_frame import FleetFrame
 from auranav.scenario.mcap_output import McapOutput
 from auranav.scenario.plot_output import PlotOutput
-from auranav.scenario.recorder import Recorder, open_output
+from auranav.scenario.recorder import (
+    LogEntry,
+    LogLevel,
+    Recorder,
+    RecordingOutput,
+    RecordingScene,
+    open_output,
+)
 from auranav.scenario.runner import FleetRun
 from auranav.scenario.spec import parse_scenario
 from auranav.scenario.summary import RunSummary
@@ -190,3 +200,60 @@ def test_issue_14_plots_of_the_run(recorded) -> None:
         colours = {tuple(c) for c in np.asarray(image.convert("RGB")).reshape(-1, 3)[::7]}
     hex_colour = STATE_COLOURS["navigate_to_descent"].lstrip("#")
     assert tuple(int(hex_colour[i : i + 2], 16) for i in (0, 2, 4)) in colours
+
+
+class CallLog(RecordingOutput):
+    """An output that notes every call (the protocol's order), asking for amiro1's odometry."""
+
+    def __init__(self) -> None:
+        self.calls: list[tuple[str, float]] = []
+
+    def bus_topics(self, robots):  # type: ignore[no-untyped-def]
+        return [("/amiro1/odom", Odometry)]
+
+    def open(self, scene: RecordingScene) -> None:
+        self.calls.append(("open", math.nan))
+
+    def write_frame(self, frame: FleetFrame) -> None:
+        self.calls.append(("frame", frame.time_s))
+
+    def write_log(self, entry: LogEntry) -> None:
+        self.calls.append(("log", entry.time_s))
+
+    def write_message(self, time_s: float, topic: str, message: Message) -> None:
+        self.calls.append(("message", time_s))
+
+    def close(self) -> None:
+        self.calls.append(("close", math.nan))
+
+    def discard(self) -> None:
+        self.calls.append(("discard", math.nan))
+
+
+def test_issue_14_raw_messages_before_the_first_frame_are_kept(tmp_path: Path) -> None:
+    # a ROS bag wants every odometry message, also those before the first pose is known
+    fleet = FleetRun(parse_scenario({**SCENARIO, "time_limit_s": 1}, name="short"))
+    output = CallLog()
+    odoms: list[Odometry] = []
+    fleet.rig.bus.subscribe("/amiro1/odom", Odometry, odoms.append)
+    first_pose_s = 0.35
+
+    def poses():  # type: ignore[no-untyped-def]
+        return fleet.true_poses() if fleet.rig.clock.now_s() >= first_pose_s else None
+
+    recorder = Recorder(fleet.rig.bus, fleet.scene(), [output], poses=poses)
+    recorder.add_to(fleet.rig.executor)
+    recorder.log(LogLevel.INFO, "test", "before the first frame")
+    fleet.rig.executor.run_until(0.8)
+    recorder.close()
+    kinds = [kind for kind, _ in output.calls]
+    assert kinds[0] == "open" and kinds[-1] == "close"
+    first_frame = kinds.index("frame")
+    frame_s = output.calls[first_frame][1]
+    assert frame_s >= first_pose_s
+    early = [t for kind, t in output.calls[1:first_frame] if kind == "message"]
+    assert early and early[0] < first_pose_s and early[-1] <= frame_s  # kept, then the frame
+    assert "log" in kinds[1:first_frame]
+    times = [t for kind, t in output.calls if kind in ("message", "log", "frame")]
+    assert times == sorted(times)  # non-decreasing bus time, backlog included
+    assert kinds.count("message") == len(odoms)  # none lost

@@ -198,22 +198,22 @@ def run(args: argparse.Namespace) -> int:
     video = None
     recorder: Recorder | None = None
     bag: Any = None
+    outputs: list[RecordingOutput] = []
     try:
         fleet = FleetRun(scenario, tracking_log=tracking)
-        outputs: list[RecordingOutput] = []
         if args.record:
             record_path = Path(args.record)
             _make_folder(record_path.parent)
             outputs.append(open_output(record_path))
         if args.plots:
             outputs.append(PlotOutput(args.plots))
-        if outputs:
-            recorder = fleet.recorder(outputs)
-        if args.rosbag is not None:
-            from auranav.ros.rosbag_output import RosbagOutput, record_fleet_run
+        if args.rosbag is not None:  # a second output of the same recorder (ROS encoding in ros/)
+            from auranav.ros.rosbag_output import RosbagOutput
 
             bag = RosbagOutput(args.rosbag)
-            record_fleet_run(fleet, bag)
+            outputs.append(bag)
+        if outputs:
+            recorder = fleet.recorder(outputs)
         if video_path is not None:
             world = scenario.world
             video = RunVideo(
@@ -232,8 +232,6 @@ def run(args: argparse.Namespace) -> int:
             video.close()
         if recorder is not None:
             recorder.close()
-        if bag is not None:
-            bag.close()
         if tracking is not None and staging is not None and log_dir is not None:
             tracking.close()
             events = {
@@ -252,8 +250,9 @@ def run(args: argparse.Namespace) -> int:
             video.discard()
         if recorder is not None:
             recorder.discard()
-        if bag is not None:
-            bag.discard()
+        else:  # the recorder was not made: drop the outputs opened so far
+            for output in outputs:
+                output.discard()
         if tracking is not None:
             tracking.discard()
         raise

@@ -6,10 +6,11 @@ ROS names and types, stamped with the bus time (simulated seconds of the run, as
 would carry them); log entries go to ``/rosout`` as ``rosgraph_msgs/Log``. ``rosbag info`` and
 ``rosbag play --clock`` read the file.
 
-The writer follows the recording-output protocol (``bus_topics``, ``open``, ``write_message``,
-``write_log``, ``write_frame``, ``close``, ``discard``); :class:`BusTap` feeds it from a bus.
-It writes to a temporary file in the target's folder and renames it on :meth:`close`, so an
-interrupted run leaves no half bag under the target name.
+The writer is a :class:`~auranav.scenario.recorder.RecordingOutput`: the one recorder of a run
+(:class:`~auranav.scenario.recorder.Recorder`) feeds it beside the MCAP file and the plots, so
+the bag carries the recorder's log (plan-state and order changes, collisions) as the MCAP file
+does. Only the ROS encoding lives here. It writes to a temporary file in the target's folder
+and renames it on :meth:`close`, so an interrupted run leaves no half bag under the target name.
 """
 
 from __future__ import annotations
@@ -21,13 +22,13 @@ from pathlib import Path
 from typing import Any
 
 from auranav.bus import topics
-from auranav.bus.bus import Bus
 from auranav.bus.messages import DriveCommand, Message
 from auranav.errors import InputError
-from auranav.files import KeptOnSuccess
 from auranav.ros.debian_ros import module
 from auranav.ros.mapping import RosMapping, TimeMap, robot_topics
 from auranav.ros.ros_modules import load_ros_modules
+from auranav.scenario.fleet_frame import FleetFrame
+from auranav.scenario.recorder import LogEntry, RecordingOutput, RecordingScene
 
 ROSOUT = "/rosout"
 """Topic of the log entries in the bag."""
@@ -35,8 +36,8 @@ LOG_LEVELS = {"debug": 1, "info": 2, "warning": 4, "error": 8}
 """rosgraph_msgs/Log levels by name."""
 
 
-class RosbagOutput(KeptOnSuccess):
-    """Write bus messages of a run as a ROS 1 bag.
+class RosbagOutput(RecordingOutput):
+    """Write bus messages of a run as a ROS 1 bag (an output of the run's recorder).
 
     Parameters
     ----------
@@ -80,12 +81,12 @@ class RosbagOutput(KeptOnSuccess):
             wanted.append((topics.cmd_vel(robot), DriveCommand))
         return wanted
 
-    def open(self, scene: Any) -> None:
+    def open(self, scene: RecordingScene) -> None:
         """Nothing to prepare (the protocol's first call).
 
         Parameters
         ----------
-        scene : object
+        scene : RecordingScene
             The run's scene (unused).
         """
 
@@ -106,35 +107,29 @@ class RosbagOutput(KeptOnSuccess):
             self._bag.write(ros_topic, ros_message, t=stamp)
             self.messages += 1
 
-    def write_log(self, time_s: float, level: str, source: str, text: str) -> None:
+    def write_log(self, entry: LogEntry) -> None:
         """Write one log entry to ``/rosout``.
 
         Parameters
         ----------
-        time_s : float
-            Bus seconds.
-        level : str
-            ``debug``, ``info``, ``warning`` or ``error``.
-        source : str
-            Who it is about.
-        text : str
-            The line.
+        entry : LogEntry
+            The event (bus seconds, level, who it is about, the line).
         """
-        stamp = self.mapping.stamp(time_s)
+        stamp = self.mapping.stamp(entry.time_s)
         log = self.ros.rosgraph_msgs.Log(
             header=self.ros.std_msgs.Header(stamp=stamp),
-            level=LOG_LEVELS.get(level, 2),
-            name=source,
-            msg=text,
+            level=LOG_LEVELS.get(entry.level.value, 2),
+            name=entry.source,
+            msg=entry.text,
         )
         self._bag.write(ROSOUT, log, t=stamp)
 
-    def write_frame(self, frame: Any) -> None:
+    def write_frame(self, frame: FleetFrame) -> None:
         """Ignore a fleet frame (the bag carries the raw topics).
 
         Parameters
         ----------
-        frame : object
+        frame : FleetFrame
             The frame (unused).
         """
 
@@ -152,52 +147,3 @@ class RosbagOutput(KeptOnSuccess):
             self._bag.close()
             self._bag = None
         self._tmp.unlink(missing_ok=True)
-
-
-class BusTap:
-    """Feed an output's bus topics from a bus, stamped with the bus clock.
-
-    Parameters
-    ----------
-    bus : Bus
-        The run's bus.
-    output : RosbagOutput
-        Where the messages go.
-    robots : sequence of str
-        The fleet's robots.
-    """
-
-    def __init__(self, bus: Bus, output: RosbagOutput, robots: Sequence[str]) -> None:
-        clock = bus.clock
-        for topic, bus_type in output.bus_topics(robots):
-
-            def on_message(message: Message, topic: str = topic) -> None:
-                output.write_message(clock.now_s(), topic, message)
-
-            bus.subscribe(topic, bus_type, on_message)
-
-
-def record_fleet_run(fleet: Any, output: RosbagOutput) -> None:
-    """Record an in-process fleet run into ``output``: its robot topics and order reports.
-
-    Parameters
-    ----------
-    fleet : FleetRun
-        The run, before :meth:`~auranav.scenario.runner.FleetRun.run`.
-    output : RosbagOutput
-        The bag.
-    """
-    bus = fleet.rig.bus
-    BusTap(bus, output, fleet.rig.robot_names)
-
-    def on_report(report: Any) -> None:
-        reason = f": {report.reason}" if report.reason else ""
-        output.write_log(
-            bus.clock.now_s(),
-            "warning" if report.status.value == "failed" else "info",
-            report.robot,
-            f"order {report.order_id} {report.robot} -> {report.station}: "
-            f"{report.status.value}{reason}",
-        )
-
-    fleet.mission.on_report.append(on_report)

@@ -1,4 +1,4 @@
-"""Record a fleet run: one recorder, pluggable outputs (an MCAP file for Foxglove, a ROS bag...).
+"""Record a fleet run: one recorder, pluggable outputs (an MCAP file for Foxglove, a ROS bag).
 
 The :class:`Recorder` watches a bus (the in-process bus of ``auranav run --record``, or a client
 bus of a distributed fleet in ``auranav record``) and hands every output the same three
@@ -11,7 +11,8 @@ streams, in bus-time order:
   order status changes, collisions, anything a caller adds with :meth:`Recorder.log`;
 * **raw bus messages** an output asks for (:meth:`RecordingOutput.bus_topics`), as they arrive.
 
-Adding an output (the interface a ROS-bag writer implements)::
+Adding an output (the interface :class:`auranav.ros.rosbag_output.RosbagOutput`, the ROS 1 bag
+of ``auranav run --rosbag``, implements beside :class:`~auranav.scenario.mcap_output.McapOutput`)::
 
     class RosbagOutput(RecordingOutput):
         def __init__(self, path): ...
@@ -25,8 +26,9 @@ Adding an output (the interface a ROS-bag writer implements)::
         def discard(self): ...                            # delete the partial file
 
 and give it a file suffix in :func:`open_output`. ``open`` is called once, right before the
-first frame (so the first frame's time is known); ``write_*`` calls come from the thread that
-runs the bus's executor, in non-decreasing ``time_s``; after ``close`` or ``discard`` nothing
+first frame (so the first frame's time is known); raw messages and log entries from before it
+are kept and written right after it; ``write_*`` calls come from the thread that runs the bus's
+executor, in non-decreasing ``time_s``; after ``close`` or ``discard`` nothing
 more is called. Times are bus seconds (simulated in-process, the fleet's wall clock over zenoh).
 An output that fails raises :class:`~auranav.errors.InputError` with one line. Outputs write
 through a temporary file and rename on close (:class:`~auranav.files.KeptOnSuccess`), so an
@@ -36,6 +38,7 @@ interrupted run leaves no half file under the target name.
 from __future__ import annotations
 
 import enum
+import heapq
 import math
 import os
 from abc import abstractmethod
@@ -295,6 +298,7 @@ class Recorder(KeptOnSuccess):
         self._order_states: dict[int, tuple[OrderStatus, str]] = {}
         self._collisions_seen = 0
         self._pending_logs: list[LogEntry] = []
+        self._pending_messages: list[tuple[RecordingOutput, float, str, Message]] = []
         for output in self.outputs:
             for topic, message_type in output.bus_topics(scene.robots):
                 bus.subscribe(topic, message_type, self._forward(output, topic))
@@ -309,8 +313,12 @@ class Recorder(KeptOnSuccess):
 
     def _forward(self, output: RecordingOutput, topic: str) -> Callable[[Message], None]:
         def forward(message: Message) -> None:
-            if self._opened and not self._closed:
-                output.write_message(self.bus.clock.now_s(), topic, message)
+            if self._closed:
+                return
+            if not self._opened:  # before the first frame: written right after open
+                self._pending_messages.append((output, self.bus.clock.now_s(), topic, message))
+                return
+            output.write_message(self.bus.clock.now_s(), topic, message)
 
         return forward
 
@@ -364,10 +372,7 @@ class Recorder(KeptOnSuccess):
             for output in self.outputs:
                 output.open(self.scene)
             self._opened = True
-            pending, self._pending_logs = self._pending_logs, []
-            for entry in pending:
-                for output in self.outputs:
-                    output.write_log(entry)
+            self._write_backlog()
         for output in self.outputs:
             output.write_frame(frame)
         for entry in self._changes(frame):
@@ -375,6 +380,22 @@ class Recorder(KeptOnSuccess):
                 output.write_log(entry)
         self.frames += 1
         self.last_frame = frame
+
+    def _write_backlog(self) -> None:
+        """Write the log entries and raw messages from before the first frame, in time order."""
+        logs, self._pending_logs = self._pending_logs, []
+        messages, self._pending_messages = self._pending_messages, []
+        backlog = heapq.merge(
+            ((entry.time_s, 0, index) for index, entry in enumerate(logs)),
+            ((time_s, 1, index) for index, (_, time_s, _, _) in enumerate(messages)),
+        )
+        for _, kind, index in backlog:
+            if kind == 0:
+                for output in self.outputs:
+                    output.write_log(logs[index])
+            else:
+                output, time_s, topic, message = messages[index]
+                output.write_message(time_s, topic, message)
 
     def _changes(self, frame: FleetFrame) -> list[LogEntry]:
         out = []
