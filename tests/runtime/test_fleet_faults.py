@@ -35,11 +35,14 @@ OTHERS = "amiro1_schemas"
 SEQUENCER = "amiro1_sequencer"
 pytestmark = [pytest.mark.slow, pytest.mark.timeout(FLEET_TEST_TIMEOUT_S)]
 
+# parking off: the faults are injected into the tests' own orders (numbered from 1); the planner
+# would first park amiro1 off the spur of Stock 1 it starts in
 LAUNCH = """
 scenario: {scenario}
 robots: 1
 data_dir: data
 grace_s: 10
+parking: false
 nice: -5
 machines:
   local: {{hub: {hub}}}

@@ -31,11 +31,14 @@ from auranav.runtime.client import FleetClient
 
 pytestmark = [pytest.mark.slow, pytest.mark.timeout(FLEET_TEST_TIMEOUT_S)]
 
+# parking off: the tests need each robot to stay where its order left it (amiro3 in the spur of
+# Stock 2 while amiro2 waits for it; the planner would park it away, test_fleet_view shows that)
 LAUNCH = """
 scenario: {scenario}
 speed: 1.0
 data_dir: data
 grace_s: 10
+parking: false
 nice: -5
 machines:
   local: {{hub: {hub}}}

@@ -22,7 +22,7 @@ from collections.abc import Iterator
 from dataclasses import replace
 
 import pytest
-from fleet_harness import SCENARIO, Fleet, running_fleet
+from fleet_harness import SCENARIO, STARTUP_S, Fleet, running_fleet
 from mcap.reader import make_reader
 from mcap_protobuf.decoder import DecoderFactory
 
@@ -85,6 +85,8 @@ def test_issue_14_view_and_record_a_distributed_fleet(fleet: Fleet) -> None:
     view = LiveView(feed, ViewServer(feed, port=0))
     view.start()
     try:
+        # the recorder node is niced and starts beside the loaded fleet (imports, route graph)
+        recorder.wait_for_line("^recording ", STARTUP_S)
         deadline = time.monotonic() + 120
         while feed.frame is None or len(feed.frame.robots) < 3:
             assert time.monotonic() < deadline, "no tracking fixes of all three robots"

@@ -175,3 +175,18 @@ def test_issue_12_a_guarded_machine_profile(tmp_path: Path) -> None:
         load_launch_file(
             _write(tmp_path, text.split("    security:")[0] + text.split("users.txt}\n")[1])
         )
+
+
+def test_parking_is_on_unless_the_launch_file_turns_it_off(tmp_path: Path) -> None:
+    nodes = "nodes:\n  - {kind: planner}\n"
+    on = load_launch_file(_write(tmp_path, "scenario: default\nrobots: 1\n" + nodes))
+    assert on.nodes_of("local")[0].parking
+    assert "--no-parking" not in node_command(on.nodes_of("local")[0], "tcp/127.0.0.1:7477")
+    off_text = "scenario: default\nrobots: 1\nparking: false\n" + nodes
+    off = load_launch_file(_write(tmp_path, off_text))
+    planner = off.nodes_of("local")[0]
+    assert not planner.parking
+    assert "--no-parking" in node_command(planner, "tcp/127.0.0.1:7477")
+    bad = _write(tmp_path, "scenario: default\nparking: 'no'\n" + nodes)
+    with pytest.raises(InputError, match="parking"):
+        load_launch_file(bad)

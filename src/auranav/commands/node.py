@@ -51,6 +51,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
         help="planner only: the plan sequencers run as 'sequencer' nodes (driven over the bus)",
     )
     p.add_argument(
+        "--no-parking",
+        dest="parking",
+        action="store_false",
+        help="planner only: robots without orders stay where they are (default: they leave "
+        "spurs and stations a running order needs, as in 'auranav run')",
+    )
+    p.add_argument(
         "--connect",
         action="append",
         metavar="ENDPOINT",
@@ -97,6 +104,7 @@ def run(args: argparse.Namespace) -> int:
         name=args.name,
         outage_limit_s=args.outage_limit,
         remote_sequencers=args.remote_sequencers,
+        parking=args.parking,
     )
     host = build_node(spec, zenoh_settings(args))
     return host.run()

@@ -117,6 +117,7 @@ def run(args: argparse.Namespace) -> int:
         recorder.add_to(fleet.executor)
         # Ctrl-C or SIGTERM ends the recording as its duration does: the file is kept
         with recorder, stopped_by_signals(fleet.executor.stop):
+            print(f"recording {path} (Ctrl-C or SIGTERM ends it)", flush=True)
             if args.duration is None:
                 fleet.executor.spin()
             else:

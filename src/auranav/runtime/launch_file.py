@@ -11,6 +11,7 @@
     nice: -5                   # optional: niceness of the launcher (the hub) and default of nodes
     outage_limit_s: 10         # optional: a robot's order fails once its schemas are unreachable
                                # (process or link down) this long; default: no limit
+    parking: true              # optional: the planner parks robots without orders (default)
     machines:                  # machine profiles (default: one, 'local', loopback only)
       local: {hub: tcp/127.0.0.1:7477}
       # robotpc: {hub: tcp/0.0.0.0:7477, connect: [tcp/192.168.1.10:7477]}
@@ -53,6 +54,7 @@ from auranav.runtime.nodes import NODE_KINDS, NodeSpec
 from auranav.runtime.processes import check_niceness
 from auranav.validation import (
     Count,
+    Flag,
     NonNegativeFloat,
     PositiveFloat,
     PositiveInt,
@@ -118,6 +120,7 @@ class LaunchFileEntry:
     nice: Any = None
     machines: dict[Text, Any] | None = None
     outage_limit_s: NonNegativeFloat = 0.0
+    parking: Flag = True
 
 
 @dataclass(frozen=True)
@@ -298,6 +301,7 @@ def load_launch_file(path: Path) -> LaunchFile:
                     name=item.name if len(targets) == 1 else None,
                     nice=_niceness(item.nice if item.nice is not None else nice, f"{where}: nice"),
                     outage_limit_s=float(outage),
+                    parking=entry.parking,
                 )
             except InputError as exc:
                 raise InputError(f"{where}: {exc}") from None

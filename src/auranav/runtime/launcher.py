@@ -78,6 +78,8 @@ def node_command(spec: NodeSpec, hub: str) -> list[str]:
         args += ["--data-dir", str(spec.data_dir)]
         if spec.remote_sequencers:
             args += ["--remote-sequencers"]
+        if not spec.parking:
+            args += ["--no-parking"]
     if spec.kind in ("planner", "sequencer") and spec.outage_limit_s:
         args += ["--outage-limit", repr(spec.outage_limit_s)]
     return auranav_command(*args)

@@ -145,6 +145,10 @@ class NodeSpec:
         order's time limit ends it). ``sequencer``: the same, for its robot.
     remote_sequencers : bool
         ``planner``: the plan sequencers run as ``sequencer`` nodes (driven over the bus).
+    parking : bool
+        ``planner``: robots without orders leave spurs and stations a running order needs
+        (:class:`~auranav.planning.parking.FleetParking`, as in-process); False: every robot
+        stays where its last order left it.
     """
 
     kind: str
@@ -159,6 +163,7 @@ class NodeSpec:
     nice: int | None = None
     outage_limit_s: float = 0.0
     remote_sequencers: bool = False
+    parking: bool = True
 
     def __post_init__(self) -> None:
         if self.kind not in NODE_KINDS:
@@ -238,6 +243,7 @@ def build_node(spec: NodeSpec, settings: ZenohSettings) -> NodeHost:
             spec.data_dir,
             spec.outage_limit_s or None,
             remote_sequencers=spec.remote_sequencers,
+            parking=spec.parking,
         )
     return host
 
@@ -440,6 +446,7 @@ def _planner(
     outage_limit_s: float | None = None,
     *,
     remote_sequencers: bool = False,
+    parking: bool = True,
 ) -> PlannerParts:
     bus, executor = host.bus, host.executor
     world = scenario.world
@@ -501,11 +508,11 @@ def _planner(
             releases[name].publish(Feedback(TRAFFIC_SENDER, None, 1.0, bus.clock.now_s()))
         planner.locate = partial(_locate, world, topology, poses, config.pose_max_age_s)
         planner.add_to(executor)
-        # robots without orders leave spurs and stations a running order needs, as in-process
-        # (the parking orders go to the planner directly: they are not kept in the store)
-        parking = FleetParking(planner, traffic, topology, scenario.time_limit_s)
-        parking.add_to(executor)
-        executor.add(partial(_log_parking, parking, {}), rate_hz=1.0, name="parking-log")
+        if parking:  # robots without orders leave spurs and needed stations, as in-process
+            # (the parking orders go to the planner directly: they are not kept in the store)
+            parker = FleetParking(planner, traffic, topology, scenario.time_limit_s)
+            parker.add_to(executor)
+            executor.add(partial(_log_parking, parker, {}), rate_hz=1.0, name="parking-log")
         mission.serve(bus)
         mission.restore()
         executor.add(mission.record_steps, rate_hz=STEP_RECORD_HZ, name="order-steps")

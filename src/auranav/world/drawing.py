@@ -51,14 +51,7 @@ def draw_route_graph(graph: RouteGraph, out: str | os.PathLike[str], *, dpi: int
     w_m, h_m = frame.size_m
     fig = Figure(figsize=(10, 10 * h_m / w_m + 0.4))
     ax = fig.add_subplot()
-    ax.imshow(
-        world.image,
-        cmap="gray",
-        vmin=-300,
-        vmax=255,
-        extent=(x0, x0 + w_m, y0, y0 + h_m),
-        interpolation="antialiased",
-    )
+    _show_map(ax, world)
     for u, v, data in graph.graph.edges(data=True):
         pts = data["points"]
         if not data["usable"]:
@@ -161,14 +154,7 @@ def draw_world_problems(
     dpi = 100
     fig = Figure(figsize=(frame.width * scale / dpi, frame.height * scale / dpi), dpi=dpi)
     ax = fig.add_axes((0.0, 0.0, 1.0, 1.0))
-    ax.imshow(
-        world.image,
-        cmap="gray",
-        vmin=-300,
-        vmax=255,
-        extent=(x0, x0 + w_m, y0, y0 + h_m),
-        interpolation="antialiased",
-    )
+    _show_map(ax, world)
     ax.set_xlim(x0, x0 + w_m)
     ax.set_ylim(y0, y0 + h_m)
     ax.set_axis_off()
@@ -207,6 +193,20 @@ def draw_world_problems(
             bbox={"boxstyle": "round,pad=0.2", "facecolor": "white", "edgecolor": PROBLEM_RGB},
         )
     return _save(fig, out, dpi=dpi, tight=False)
+
+
+def _show_map(ax: Any, world: World) -> None:
+    """Draw the world's map image (lightened gray) on ``ax`` in world metres."""
+    x0, y0 = world.frame.origin_m
+    w_m, h_m = world.frame.size_m
+    ax.imshow(
+        world.image,
+        cmap="gray",
+        vmin=-300,
+        vmax=255,
+        extent=(x0, x0 + w_m, y0, y0 + h_m),
+        interpolation="antialiased",
+    )
 
 
 def _save(fig: Any, out: str | os.PathLike[str], *, dpi: int, tight: bool) -> Path:
