@@ -96,7 +96,7 @@ def main() -> int:
     logging.getLogger("auranav").setLevel(logging.ERROR)  # runs cut short fail their orders
     follow_s, fleet_s = (5.0, 3.0) if args.quick else (30.0, 10.0)
     targets = Targets("bench_gym")
-    lap = load_scenario("thesis_lap")
+    lap = load_scenario("route_lap")
     lap_graph = build_route_graph(lap.world)
     fleet = with_robot_count(load_scenario("default"), 5)
     fleet_graph = build_route_graph(fleet.world)
@@ -105,7 +105,7 @@ def main() -> int:
         f"{'env wall':>9s} {'steps/s':>9s} {'stack x':>8s} {'overhead %':>8s}"
     )
     compare(
-        "FollowLine-v0 (thesis_lap, gains)",
+        "FollowLine-v0 (route_lap, gains)",
         FollowLineEnv(lap, graph=lap_graph),
         lap_graph,
         follow_s,

@@ -5,7 +5,7 @@ Importing this package registers both with gymnasium::
     import gymnasium
     import auranav.gym  # noqa: F401 (registers the environments)
 
-    env = gymnasium.make("auranav/FollowLine-v0")                  # thesis_lap, gains
+    env = gymnasium.make("auranav/FollowLine-v0")                  # route_lap, gains
     env = gymnasium.make("auranav/FollowLine-v0", action="drive")   # (v, omega) instead
     envs = gymnasium.make_vec("auranav/Fleet-v0", num_envs=2, vectorization_mode="sync")
 

@@ -30,7 +30,7 @@ class FollowLineEnv(StackEnv[dict[str, np.ndarray], np.ndarray]):
     Parameters
     ----------
     scenario : str, Path or Scenario
-        A scenario with exactly one robot; default ``thesis_lap`` (Assembly 2 round the loop
+        A scenario with exactly one robot; default ``route_lap`` (Assembly 2 round the loop
         back to Assembly 2, starting backwards). A one-order scenario is one route, whose legs
         the robot drives in turn.
     action : {"gains", "drive"}
@@ -42,7 +42,7 @@ class FollowLineEnv(StackEnv[dict[str, np.ndarray], np.ndarray]):
 
     def __init__(
         self,
-        scenario: str | Path | Scenario = "thesis_lap",
+        scenario: str | Path | Scenario = "route_lap",
         *,
         action: Literal["gains", "drive"] = "gains",
         **options: Unpack[EnvOptions],
