@@ -33,6 +33,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+from auranav.terminal_progress import tracked  # noqa: E402
 from scenario_runs import BenchSetupError, Checkout, RunResult, RunSpec, run_scenario  # noqa: E402
 from targets import Targets  # noqa: E402
 
@@ -96,6 +97,17 @@ def _run(world: str, spec: RunSpec, checkout: Checkout, timeout_s: float) -> Row
         return Row(world, spec.robots, spec.seed, None, str(error))
     row = Row(world, spec.robots, spec.seed, result)
     _print_row(row)
+    for order in result.orders:
+        if order.status != "succeeded":
+            why = order.reason or "no reason given"
+            print(f"    {order.robot} -> {order.to}: {order.status}: {why}", flush=True)
+    for order in result.orders:
+        if order.mean_xte_mm is not None and order.mean_xte_mm > XTE_TARGET_MM:
+            print(
+                f"    {order.robot} -> {order.to}: mean xte {order.mean_xte_mm:.2f} mm "
+                f"(max {order.max_xte_mm or 0.0:.0f} mm), above {XTE_TARGET_MM} mm",
+                flush=True,
+            )
     return row
 
 
@@ -194,7 +206,8 @@ def main(argv: list[str] | None = None) -> int:
     print(f"bench_fleet: {len(specs)} full runs of {checkout.commit}, {args.jobs} at a time")
     print(HEADER, flush=True)
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        rows = list(pool.map(lambda ws: _run(ws[0], ws[1], checkout, args.timeout), specs))
+        runs = pool.map(lambda ws: _run(ws[0], ws[1], checkout, args.timeout), specs)
+        rows = list(tracked(runs, label="bench_fleet runs", total=len(specs)))
     print("\nall rows:")
     print(HEADER)
     for row in rows:

@@ -34,6 +34,7 @@ from auranav.gym.follow_line import FollowLineEnv
 from auranav.gym.stack_env import StackEnv
 from auranav.scenario.runner import FleetRun
 from auranav.scenario.spec import Scenario, load_scenario, with_robot_count
+from auranav.terminal_progress import tracked
 from auranav.world.route_graph import RouteGraph, build_route_graph
 from targets import Targets
 
@@ -74,7 +75,7 @@ def compare(
     scenario = replace(env.scenario, sim=replace(env.scenario.sim, seed=1))
     stack_cpu = stack_wall = env_cpu = env_wall = float("inf")
     steps = 0
-    for _ in range(repeats):
+    for _ in tracked(range(repeats), label=f"bench_gym {label}"):
         c, w = time_stack(scenario, graph, sim_s)
         stack_cpu, stack_wall = min(stack_cpu, c), min(stack_wall, w)
         c, w, steps = time_env(env, 1, sim_s)
@@ -95,7 +96,7 @@ def main() -> int:
     logging.getLogger("auranav").setLevel(logging.ERROR)  # runs cut short fail their orders
     follow_s, fleet_s = (5.0, 3.0) if args.quick else (30.0, 10.0)
     targets = Targets("bench_gym")
-    lap = load_scenario("thesis_lap")
+    lap = load_scenario("route_lap")
     lap_graph = build_route_graph(lap.world)
     fleet = with_robot_count(load_scenario("default"), 5)
     fleet_graph = build_route_graph(fleet.world)
@@ -104,7 +105,7 @@ def main() -> int:
         f"{'env wall':>9s} {'steps/s':>9s} {'stack x':>8s} {'overhead %':>8s}"
     )
     compare(
-        "FollowLine-v0 (thesis_lap, gains)",
+        "FollowLine-v0 (route_lap, gains)",
         FollowLineEnv(lap, graph=lap_graph),
         lap_graph,
         follow_s,

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 
@@ -40,6 +41,8 @@ def test_ten_trials_improve_on_the_first_and_write_a_preset_run_accepts(tmp_path
             "1",
             "--holdout-seeds",
             "7",
+            "--holdout-worlds",
+            "1",
             "--seed",
             "0",
             "--out",
@@ -62,19 +65,26 @@ def test_ten_trials_improve_on_the_first_and_write_a_preset_run_accepts(tmp_path
     assert doc["overrides"]["move_robot"]["heading_gain_per_s"] == pytest.approx(
         best.params["move_robot.heading_gain_per_s"], rel=1e-5
     )
-    assert "| tuned at 0.15 m/s |" in printed and "| default at 0.15 m/s |" in printed
+    seeds_table, worlds_table = printed.split("held-out seeds (hop):")[1].split(
+        "held-out generated worlds"
+    )
+    for table in (seeds_table, worlds_table):
+        assert "| tuned at 0.15 m/s |" in table and "| default at 0.15 m/s |" in table
+    assert "| seed 7 |" in seeds_table and "| gen-1000 |" in worlds_table.splitlines()[1]
+    notes = [line for line in out.read_text().splitlines() if line.startswith("# held-out")]
+    assert [n.split(":")[0] for n in notes] == ["# held-out seeds"] * 2 + ["# held-out worlds"] * 2
     for picture in ("tuned.history.png", "tuned.importances.png"):
         assert (tmp_path / picture).stat().st_size > 1000
-    # the preset file runs: as a scenario's preset
-    with_preset = tmp_path / "hop_tuned.yaml"
-    with_preset.write_text(HOP + "preset: " + yaml.safe_dump(doc, default_flow_style=True))
+    # the preset file runs: `auranav run --preset FILE`
     done = subprocess.run(
-        [sys.executable, "-m", "auranav.cli", "run", str(with_preset), "--json"],
+        [sys.executable, "-m", "auranav.cli", "run", str(scenario), "--preset", str(out), "--json"],
         capture_output=True,
         text=True,
         timeout=600,
     )
     assert done.returncode == 0, done.stderr[-2000:]
+    summary = json.loads(done.stdout)
+    assert [o["status"] for o in summary["orders"]] == ["succeeded"]
 
 
 def test_bad_options_exit_2_with_one_line(tmp_path, capsys):
