@@ -56,11 +56,13 @@ ECHO_ROBOT = textwrap.dedent(
     from std_msgs.msg import UInt16MultiArray
     count = int(sys.argv[1])
     rospy.init_node("bench_robot")
-    got = threading.Event()
-    box = {}
+    answered = threading.Condition()
+    seen = set()  # the ring values answered since the last publish (zero Twists of the
+    # watchdog may come in between: an answer is never overwritten)
     def on_twist(t):
-        box["v"] = t.linear.x
-        got.set()
+        with answered:
+            seen.add(round(t.linear.x * 1e6))
+            answered.notify_all()
     rospy.Subscriber("/amiro1/cmd_vel", Twist, on_twist, queue_size=10)
     ring = rospy.Publisher("/amiro1/proximity_ring/values", UInt16MultiArray, queue_size=10)
     while ring.get_num_connections() == 0:
@@ -69,16 +71,14 @@ ECHO_ROBOT = textwrap.dedent(
     latencies = []
     for k in range(count + 50):
         value = 1000 + k % 60000
-        got.clear()
+        with answered:
+            seen.clear()
         start = time.perf_counter()
         ring.publish(UInt16MultiArray(data=[0, 0, 0, value, 0, 0, 0, 0]))
-        while True:
-            if not got.wait(5.0):
+        with answered:
+            if not answered.wait_for(lambda: value in seen, 5.0):
                 print(json.dumps({"error": f"no answer to ring message {k}"}), flush=True)
                 sys.exit(1)
-            if abs(box["v"] - value * 1e-6) < 1e-9:
-                break
-            got.clear()
         if k >= 50:
             latencies.append(time.perf_counter() - start)
     print(json.dumps({"latencies": latencies}), flush=True)
