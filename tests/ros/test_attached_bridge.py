@@ -50,7 +50,7 @@ from auranav.runtime.processes import ManagedProcess, auranav_command  # noqa: E
 
 pytestmark = [pytest.mark.slow, requires_ros, pytest.mark.timeout(600)]
 
-LAUNCH = """
+FLEET_OF_ONE = """
 scenario: {scenario}
 robots: 1
 speed: 1.0
@@ -60,11 +60,15 @@ nice: -5
 machines:
   local: {{hub: {hub}}}
 nodes:
-  - {{kind: sim, nice: -10}}
   - {{kind: planner}}
   - {{kind: controller, robot: all}}
 """
-"""amiro1 alone (on Stock 1): simulator, planner, schema controller, at real time."""
+"""amiro1 alone (on Stock 1): the planner and its schema controller, at real time."""
+LAUNCH = FLEET_OF_ONE + "  - {{kind: sim, nice: -10}}\n"
+"""Mode sim: the fleet of one with its simulator."""
+ROBOT_LAUNCH = FLEET_OF_ONE
+"""Mode robot: no simulator: the robot lives in ROS and the bridge publishes its sensors on
+zenoh for the controller and the planner (its plan sequencer)."""
 BRIDGE_NICE = -5
 """The bridge's niceness: the fleet's (a starved bridge delays every ROS message)."""
 CLIENT_TIMEOUT_S = 240.0
@@ -86,23 +90,19 @@ def fleet(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Fleet]:
         fleet.close()
 
 
-@pytest.fixture(scope="module")
-def bridge(fleet: Fleet, master: RosMaster) -> ManagedProcess:
-    """The bridge attached to the fleet: it starts beside the fleet's nodes, once the hub is up."""
+def start_attached(fleet: Fleet, master: RosMaster, *mode: str) -> ManagedProcess:
+    """Start the launcher and, once its hub is up, the bridge attached to it; wait for both.
+
+    The bridge starts beside the fleet's nodes (in mode robot the planner and the controller
+    are READY only once the bridge feeds them).
+    """
     fleet.launcher.start()
     fleet.launcher.wait_for_line("hub on ", STARTUP_S)
     process = master.start_process(
         "bridge",
         auranav_command(
-            "ros",
-            "bridge",
-            "--attach",
-            "--hub",
-            fleet.hub,
-            "--scenario",
-            str(SCENARIO),
-            "--robots",
-            "1",
+            *("ros", "bridge", *mode, "--attach", "--hub", fleet.hub),
+            *("--scenario", str(SCENARIO), "--robots", "1"),
         ),
         fleet.directory,
         nice=BRIDGE_NICE,
@@ -110,6 +110,11 @@ def bridge(fleet: Fleet, master: RosMaster) -> ManagedProcess:
     fleet.launcher.wait_for_line("fleet up", STARTUP_S)
     process.wait_for_line(r"^READY ros_bridge", START_TIMEOUT_S)
     return process
+
+
+@pytest.fixture(scope="module")
+def bridge(fleet: Fleet, master: RosMaster) -> ManagedProcess:
+    return start_attached(fleet, master)
 
 
 def test_topics_types_and_rates_on_the_fleet_clock(
@@ -149,23 +154,6 @@ def test_mission_services_reach_the_fleet_planner(
     assert f"{ROBOT} -> Stock 2: cancelled test" in fleet.log("planner")  # over zenoh
 
 
-ROBOT_LAUNCH = """
-scenario: {scenario}
-robots: 1
-speed: 1.0
-data_dir: data
-grace_s: 10
-nice: -5
-machines:
-  local: {{hub: {hub}}}
-nodes:
-  - {{kind: planner}}
-  - {{kind: controller, robot: all}}
-"""
-"""Mode robot: amiro1's schema controller and the planner (its plan sequencer) as processes, no
-simulator: the robot lives in ROS and the bridge publishes its sensors on zenoh."""
-
-
 def test_mode_robot_attached_drives_a_ros_robot_through_an_order(
     tmp_path_factory: pytest.TempPathFactory,
 ) -> None:
@@ -180,20 +168,7 @@ def test_mode_robot_attached_drives_a_ros_robot_through_an_order(
         robot.wait_for_line("^READY robot_node", START_TIMEOUT_S)
         fleet = Fleet(directory, free_loopback_endpoint(), ROBOT_LAUNCH)
         try:
-            fleet.launcher.start()
-            fleet.launcher.wait_for_line("hub on ", STARTUP_S)
-            bridge = ros_master.start_process(
-                "bridge",
-                auranav_command(
-                    *("ros", "bridge", "--mode", "robot", "--attach", "--hub", fleet.hub),
-                    *("--scenario", str(SCENARIO), "--robots", "1"),
-                ),
-                directory,
-                nice=BRIDGE_NICE,
-            )
-            # the planner and the controller are READY only once the bridge feeds them
-            fleet.launcher.wait_for_line("fleet up", STARTUP_S)
-            bridge.wait_for_line(r"^READY ros_bridge", START_TIMEOUT_S)
+            start_attached(fleet, ros_master, "--mode", "robot")
             client = ros_node(
                 ros_master, directory, "order_client.py", ROBOT, "Stock 2", str(CLIENT_TIMEOUT_S)
             )
