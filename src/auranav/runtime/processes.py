@@ -292,6 +292,7 @@ class ManagedProcess:
             except subprocess.TimeoutExpired:
                 self._signal(signal.SIGKILL)
                 self._popen.wait()
+        self._signal(signal.SIGKILL)  # what the child left behind in its group, if anything
         self._finish()
         return self._popen.returncode
 
