@@ -248,3 +248,13 @@ class SpeedWatch:
             if all(v < 0.01 for _, v in after[index:]):
                 return t
         return float("inf")
+
+
+def process_gone(pid: int) -> bool:
+    """Return whether process ``pid`` has ended (a zombie not yet reaped by init counts)."""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return True
+    state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    return state == "Z"

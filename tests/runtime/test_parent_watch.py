@@ -9,9 +9,9 @@ import sys
 import textwrap
 import threading
 import time
-from pathlib import Path
 
 import pytest
+from fleet_harness import process_gone
 
 from auranav.runtime import parent_watch
 from auranav.runtime.parent_watch import PARENT_PID_ENV, watch_parent
@@ -64,28 +64,18 @@ LAUNCHER = textwrap.dedent(
 )
 
 
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    # a zombie (ended, not yet reaped by init) counts as gone
-    state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
-    return state != "Z"
-
-
 def test_a_child_ends_when_its_launcher_is_killed() -> None:
     launcher = subprocess.Popen([sys.executable, "-c", LAUNCHER], stdout=subprocess.PIPE, text=True)
     try:
         assert launcher.stdout is not None
         child_pid = int(launcher.stdout.readline())
-        assert _alive(child_pid)
+        assert not process_gone(child_pid)
         launcher.send_signal(signal.SIGKILL)
         launcher.wait(30.0)
         deadline = time.monotonic() + 30.0
-        while _alive(child_pid) and time.monotonic() < deadline:
+        while not process_gone(child_pid) and time.monotonic() < deadline:
             time.sleep(0.05)
-        assert not _alive(child_pid), f"child {child_pid} outlived its killed launcher"
+        assert process_gone(child_pid), f"child {child_pid} outlived its killed launcher"
     finally:
         launcher.kill()
         launcher.wait()
