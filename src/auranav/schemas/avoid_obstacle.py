@@ -71,6 +71,10 @@ from auranav.schemas.traffic_advice import (
     traffic_advice_topic,
 )
 
+GIVE_UP_SPEED_SHARE = 0.5
+"""A pass under way is given up only when the robot passed is no longer passable *and* drives
+off at this share of the nominal speed or more: a robot that stands has pose noise that can
+briefly reset its standing-still time, and must not make the passer give up and start over."""
 YIELD_STEP = 0.02
 """Smallest change of the yield factor that is sent again (fewer feedback messages)."""
 FOLLOW_STEP = 0.05
@@ -149,9 +153,12 @@ class AvoidObstacle(MotorSchema):
         if advice is None:
             return None
         if self._side.side != 0.0:
-            if advice.leader == NO_LEADER or advice.leader_passable:
+            driving_off = advice.leader_speed_mps >= GIVE_UP_SPEED_SHARE * (
+                self.config.move_robot.nominal_speed_mps
+            )
+            if advice.leader == NO_LEADER or advice.leader_passable or not driving_off:
                 return None  # a pass is under way: finish it
-            self._side.reset()  # the robot passed became traffic: fall in behind it
+            self._side.reset()  # the robot passed drives off as traffic: fall in behind it
         if advice.may_pass:
             return None
         return advice
