@@ -115,7 +115,7 @@ def _report(
     end_mb = monitor.memory_mb[-1][1] if monitor.memory_mb else float("nan")
     growth = end_mb / warm_mb - 1.0
     print(f"\n  simulated {duration_s:.0f} s in {wall_s:.0f} s wall ({duration_s / wall_s:.2f}x)")
-    print(f"  orders submitted {stream.submitted}, succeeded {succeeded}, failed {len(failed)}, ")
+    print(f"  orders submitted {stream.submitted}, succeeded {succeeded}, failed {len(failed)}")
     print(f"  open at the end {backlog}; throughput {succeeded / duration_s * 3600:.0f} per hour")
     print(f"  invariant checks {monitor.checks}, band excursions {monitor.excursions}")
     print("  memory (simulated min: MiB):", end="")

@@ -2,8 +2,9 @@
 
 Samples are gathered in chunks of :data:`CHUNK_SAMPLES`. A full chunk becomes one float64
 array in memory, or, with ``spill_dir``, is appended to two raw files there (times and poses),
-so a long run's memory does not grow with its length: :meth:`TrackRecorder.tracks` then maps
-the files (``numpy.memmap``) instead of reading them. Either way the tracks are the same
+so a long run's memory does not grow with its length while it runs. :meth:`TrackRecorder.tracks`
+maps the files (``numpy.memmap``) and joins them with the samples still in memory, which reads
+the whole log once, at the end of the run, for the figures. Either way the tracks are the same
 float64 values in the same order.
 """
 
