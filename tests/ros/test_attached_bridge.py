@@ -56,6 +56,7 @@ robots: 1
 speed: 1.0
 data_dir: data
 grace_s: 10
+parking: false
 nice: -5
 machines:
   local: {{hub: {hub}}}
@@ -63,7 +64,10 @@ nodes:
   - {{kind: planner}}
   - {{kind: controller, robot: all}}
 """
-"""amiro1 alone (on Stock 1): the planner and its schema controller, at real time."""
+"""amiro1 alone (on Stock 1): the planner and its schema controller, at real time. Parking
+off: the ROS client drives amiro1 itself (move_to_target out of Stock 1's spur), and a
+planner that parks robots without orders sends it off the spur too, preempting the client's
+goal (seen in the landing CI run of 3fa9586: 'preempted by goal planner/90')."""
 LAUNCH = FLEET_OF_ONE + "  - {{kind: sim, nice: -10}}\n"
 """Mode sim: the fleet of one with its simulator."""
 ROBOT_LAUNCH = FLEET_OF_ONE
