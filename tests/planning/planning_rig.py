@@ -22,6 +22,7 @@ from auranav.schemas.ids import SchemaId
 from auranav.schemas.messages import LegGoal, SchemaFeedback, SchemaResult
 from auranav.services.beacon import Beacon
 from auranav.services.topology import SimpleLeg, TableTopology, TagInfo, TagRole
+from auranav.world.leg_kind import LegKind
 
 ROBOT = "amiro1"
 
@@ -32,19 +33,19 @@ TAGS = [
     TagInfo(4, TagRole.STATION, "Station B"),
     TagInfo(6, TagRole.LINE, ""),
 ]
-LEAVE_A = SimpleLeg("LEAVE", 1, 2, "leave-1-2")
-T_2_6 = SimpleLeg("TRANSIT", 2, 6, "transit-2-6")
-T_6_3 = SimpleLeg("TRANSIT", 6, 3, "transit-6-3")
-DESC_B = SimpleLeg("DESCEND", 3, 4, "descend-3-4")
+LEAVE_A = SimpleLeg(LegKind.LEAVE, 1, 2, "leave-1-2")
+T_2_6 = SimpleLeg(LegKind.TRANSIT, 2, 6, "transit-2-6")
+T_6_3 = SimpleLeg(LegKind.TRANSIT, 6, 3, "transit-6-3")
+DESC_B = SimpleLeg(LegKind.DESCEND, 3, 4, "descend-3-4")
 ROUTES = {
     (1, 4): [LEAVE_A, T_2_6, T_6_3, DESC_B],
     (2, 4): [T_2_6, T_6_3, DESC_B],
     (6, 4): [T_6_3, DESC_B],
     (3, 4): [DESC_B],
     (4, 1): [
-        SimpleLeg("LEAVE", 4, 5, "leave-4-5"),
-        SimpleLeg("TRANSIT", 5, 2, "transit-5-2"),
-        SimpleLeg("DESCEND", 2, 1, "descend-2-1"),
+        SimpleLeg(LegKind.LEAVE, 4, 5, "leave-4-5"),
+        SimpleLeg(LegKind.TRANSIT, 5, 2, "transit-5-2"),
+        SimpleLeg(LegKind.DESCEND, 2, 1, "descend-2-1"),
     ],
 }
 TAGS.append(TagInfo(5, TagRole.FORK, "Station B"))

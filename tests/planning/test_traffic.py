@@ -185,9 +185,7 @@ def test_permits_as_a_bus_service(manager, clock):
     assert math.isfinite(manager.decisions[-1][0])
 
 
-def test_a_robot_coming_up_to_the_loop_at_full_speed_is_followed_not_passed_as_slow(
-    manager, clock
-):
+def test_a_robot_coming_up_to_the_loop_at_full_speed_is_followed_not_passed_as_slow(manager, clock):
     # amiro2 drives up towards the loop (across it, as a robot leaving a spur does) at the
     # nominal 0.1 m/s: its speed along the loop is about 0, but it is not slow (the oval's
     # 6.5 mm order: amiro1 passed a robot merging in front of it, then ran beside it at 49 mm
@@ -208,3 +206,21 @@ def test_a_robot_coming_up_to_the_loop_at_full_speed_is_followed_not_passed_as_s
     assert motions["amiro3"].slow_s >= TrafficConfig().pass_after_slow_s
     advice = manager.advice()["amiro1"]
     assert advice.leader == "amiro2" and not advice.may_pass, advice
+
+
+def test_issue_11_traffic_manager_and_metrics_agree_on_loop_positions(aal_map):
+    # one polyline module behind both: the same arc length and distance for every point
+    import numpy as np
+
+    from auranav.scenario.metrics import LoopCoordinate
+
+    loop = LoopCoordinate(aal_map.loop_m)
+    rng = np.random.default_rng(11)
+    along = rng.uniform(0.0, aal_map.length_m, 200)
+    points = np.array([aal_map.point_at(s) for s in along]) + rng.normal(0.0, 0.05, (200, 2))
+    s_metrics, d_metrics = loop.locate(points)
+    for (x, y), s_m, d_m in zip(points, s_metrics, d_metrics, strict=True):
+        s_traffic, d_traffic = aal_map.loop_position((float(x), float(y)))
+        assert s_traffic == pytest.approx(s_m, abs=1e-9)
+        assert d_traffic == pytest.approx(d_m, abs=1e-12)
+    assert loop.length_m == pytest.approx(aal_map.length_m, abs=1e-12)

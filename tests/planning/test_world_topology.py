@@ -10,6 +10,7 @@ from auranav.planning.path_sequencer import PathSequencer, PlanningError
 from auranav.services.beacon import Beacon
 from auranav.services.beacon_messages import Waypoint
 from auranav.services.topology import TagRole
+from auranav.world.leg_kind import LegKind
 
 
 @pytest.fixture(scope="module")
@@ -29,7 +30,7 @@ def test_stock_1_to_assembly_2_and_a_replan_from_the_gateway(aal_topology):
         " -DESCEND-> 20"
     )
     again = paths.plan(1002, 20)  # from the last waypoint passed: no LEAVE leg
-    assert [leg.kind for leg in again.legs] == ["TRANSIT"] * 4 + ["DESCEND"]
+    assert [leg.kind for leg in again.legs] == [LegKind.TRANSIT] * 4 + [LegKind.DESCEND]
     assert again.legs[0].start_tag == 1002
     # the keys are the world's leg keys, the same the beacon hands to the schemas
     beacon = Beacon(aal_topology)
@@ -43,7 +44,7 @@ def test_stock_1_to_assembly_2_and_a_replan_from_the_gateway(aal_topology):
 def test_lap_and_unknown_station(aal_topology):
     paths = PathSequencer(aal_topology)
     lap = paths.plan(20, 20)  # the thesis's Assembly 2 run: one full lap
-    assert lap.legs[0].kind == "LEAVE" and lap.legs[-1].kind == "DESCEND"
+    assert lap.legs[0].kind is LegKind.LEAVE and lap.legs[-1].kind is LegKind.DESCEND
     with pytest.raises(PlanningError, match=r"unknown station 'Assembly 3'; stations: Stock 1"):
         paths.resolve("Assembly 3")
 
@@ -77,7 +78,7 @@ def test_a_start_pose_between_tags_routes_from_where_the_robot_stands():
     assert mark < 0 and topology.tags[mark].role is TagRole.LINE
     plan = paths.plan(mark, paths.resolve("Stock 1"))
     assert plan.describe().startswith(f"{mark} -TRANSIT-> 101 -TRANSIT-> 11")
-    assert plan.legs[-1].kind == "DESCEND" and plan.legs[-1].end_tag == 1000
+    assert plan.legs[-1].kind is LegKind.DESCEND and plan.legs[-1].end_tag == 1000
     beacon = Beacon(topology)  # the beacon answers the same route from the mark
     answer = beacon.waypoint(mark, 1000, None, 101)
     assert answer.reached and answer.next_leg_key == plan.legs[1].key

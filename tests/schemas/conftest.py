@@ -21,6 +21,7 @@ from auranav.fields.path_fields import along_path_field, toward_path_field
 from auranav.services.beacon import Beacon, serve_beacon
 from auranav.services.field_server import FieldServer, LegFields
 from auranav.services.topology import SimpleLeg, TableTopology, TagInfo, TagRole
+from auranav.world.leg_kind import LegKind
 
 ROBOT = "amiro1"
 RES_M = 0.005
@@ -102,9 +103,9 @@ TAGS = [
     TagInfo(9, TagRole.LINE, ""),
 ]
 LEGS = [
-    SimpleLeg("LEAVE", 1, 2, "leave-1-2"),
-    SimpleLeg("TRANSIT", 2, 3, "transit-2-3"),
-    SimpleLeg("DESCEND", 3, 4, "descend-3-4"),
+    SimpleLeg(LegKind.LEAVE, 1, 2, "leave-1-2"),
+    SimpleLeg(LegKind.TRANSIT, 2, 3, "transit-2-3"),
+    SimpleLeg(LegKind.DESCEND, 3, 4, "descend-3-4"),
 ]
 WIDTH_PX, HEIGHT_PX = 120, 80
 

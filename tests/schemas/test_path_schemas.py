@@ -15,6 +15,7 @@ from auranav.schemas.path_curvature import PathCurvature, along_curvature, path_
 from auranav.schemas.status import Status
 from auranav.schemas.stay_on_path import StayOnPath
 from auranav.services.beacon_messages import Waypoint
+from auranav.world.leg_kind import LegKind
 
 ROBOT = "amiro1"
 WHITE = (35000, 35000, 35000, 35000)
@@ -131,7 +132,9 @@ def test_unknown_leg_key_fails_with_the_reason(rig, world_fields):
     from auranav.services.topology import SimpleLeg, TableTopology, TagInfo, TagRole
 
     tags = [TagInfo(1, TagRole.STATION, "A"), TagInfo(4, TagRole.STATION, "B")]
-    serve_beacon(rig.bus, Beacon(TableTopology(tags, {(1, 4): [SimpleLeg("LEAVE", 1, 4, "gone")]})))
+    serve_beacon(
+        rig.bus, Beacon(TableTopology(tags, {(1, 4): [SimpleLeg(LegKind.LEAVE, 1, 4, "gone")]}))
+    )
     schema, out = started(rig, StayOnPath, FieldServer(world_fields), LegGoal(1, 4, None))
     feed(rig, 0.1, 0.2)
     rig.tick(schema)

@@ -4,6 +4,7 @@ from auranav.errors import InputError
 from auranav.services.beacon import Beacon, UnknownTag
 from auranav.services.beacon_messages import Waypoint
 from auranav.services.topology import SimpleLeg, TableTopology, TagInfo, TagRole
+from auranav.world.leg_kind import LegKind
 
 # A drawn two-station world: stations 1000 and 2000 on spurs below a loop, forks 1001/1002 and
 # 2001/2002, one line tag 3000 on the loop.
@@ -18,14 +19,14 @@ TAGS = [
 ]
 ROUTES = {
     (1000, 2000): [
-        SimpleLeg("LEAVE", 1000, 1002, "leave-1000-1002"),
-        SimpleLeg("TRANSIT", 1002, 2001, "transit-1002-2001"),
-        SimpleLeg("DESCEND", 2001, 2000, "descend-2001-2000"),
+        SimpleLeg(LegKind.LEAVE, 1000, 1002, "leave-1000-1002"),
+        SimpleLeg(LegKind.TRANSIT, 1002, 2001, "transit-1002-2001"),
+        SimpleLeg(LegKind.DESCEND, 2001, 2000, "descend-2001-2000"),
     ],
     (1000, 1000): [
-        SimpleLeg("LEAVE", 1000, 1002, "leave-1000-1002"),
-        SimpleLeg("TRANSIT", 1002, 1001, "transit-1002-1001"),
-        SimpleLeg("DESCEND", 1001, 1000, "descend-1001-1000"),
+        SimpleLeg(LegKind.LEAVE, 1000, 1002, "leave-1000-1002"),
+        SimpleLeg(LegKind.TRANSIT, 1002, 1001, "transit-1002-1001"),
+        SimpleLeg(LegKind.DESCEND, 1001, 1000, "descend-1001-1000"),
     ],
 }
 

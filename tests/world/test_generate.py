@@ -20,8 +20,9 @@ from auranav.world.generate import (
     generate_layouts,
 )
 from auranav.world.layout import Arc
+from auranav.world.leg_kind import LegKind
 from auranav.world.route_graph import FORK_TAG_REACH_M, build_route_graph
-from auranav.world.routes import LegKind, route
+from auranav.world.routes import route
 from auranav.world.world import world_from_mapping
 
 COARSE_M = 0.004

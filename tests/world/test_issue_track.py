@@ -14,8 +14,9 @@ from issue_track import TAGS, arc, line, spur, write_world
 
 from auranav.errors import InputError
 from auranav.world.leg_fields import compute_leg_fields
+from auranav.world.leg_kind import LegKind
 from auranav.world.route_graph import RouteGraph, build_route_graph
-from auranav.world.routes import LegKind, route
+from auranav.world.routes import route
 from auranav.world.track_parameters import derive_track_parameters
 from auranav.world.world import load_world
 

@@ -12,8 +12,9 @@ from auranav.errors import InputError
 from auranav.world import leg_fields
 from auranav.world.leg_fields import LegFieldCache, compute_leg_fields
 from auranav.world.leg_key import LegFieldParams, LegKey
+from auranav.world.leg_kind import LegKind
 from auranav.world.route_graph import RouteGraph
-from auranav.world.routes import Leg, LegKind, RouteParams, leg_polyline, route
+from auranav.world.routes import Leg, RouteParams, leg_polyline, route
 from auranav.world.world import World
 
 

@@ -9,9 +9,9 @@ import pytest
 import yaml
 
 from auranav.fields.grid_frame import GridFrame
+from auranav.fields.thinning import neighbour_codes, skeletonize
 from auranav.world.line_network import LineNetwork, extract_network
 from auranav.world.route_graph import RouteGraph
-from auranav.world.skeleton import neighbour_codes, skeletonize
 from auranav.world.world import World, read_map_image
 
 POPCOUNT = np.array([bin(i).count("1") for i in range(256)])

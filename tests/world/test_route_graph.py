@@ -8,8 +8,9 @@ import pytest
 from drawn import TAGS, arc, line, moved, write_world
 
 from auranav.errors import InputError
+from auranav.world.leg_kind import LegKind
 from auranav.world.route_graph import RouteGraph, build_route_graph
-from auranav.world.routes import LegKind, Route, route
+from auranav.world.routes import Route, route
 from auranav.world.world import World, load_world, make_world
 
 CCW_LOOP_TAGS = [1001, 1002, 2001, 2002, 101, 102, 103, 104, 11, 12, 13, 14, 21, 22, 23, 24]

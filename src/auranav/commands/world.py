@@ -8,8 +8,9 @@ import re
 
 from auranav.errors import InputError, PlacedInputError
 from auranav.planning.traffic_map import Capacity
+from auranav.world.leg_kind import LegKind
 from auranav.world.route_graph import RouteGraph, build_route_graph
-from auranav.world.routes import LegKind, Route, route
+from auranav.world.routes import Route, route
 from auranav.world.track_parameters import derive_track_parameters
 from auranav.world.world import BUILTIN_WORLDS, load_world
 

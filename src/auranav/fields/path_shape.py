@@ -3,7 +3,7 @@
 :func:`analyse_path` turns a line mask into a :class:`PathShape`:
 
 1. the mask must be one 8-connected piece;
-2. it is thinned to a one-pixel skeleton (Zhang-Suen, vectorised over the line's pixels);
+2. it is thinned to a one-pixel skeleton (:func:`~auranav.fields.thinning.zhang_suen`);
 3. spurs shorter than two line widths (artefacts of thick corners) are pruned, the true ends
    regrown;
 4. a skeleton pixel whose neighbours form three or more separate runs is a junction: the path
@@ -32,14 +32,13 @@ from numpy.typing import NDArray
 from scipy import ndimage as ndi
 
 from auranav.errors import InputError
+from auranav.fields import polyline
 from auranav.fields.grid_frame import GridFrame
+from auranav.fields.thinning import NEIGHBOUR_COUNT, NEIGHBOUR_RUNS, codes_at, zhang_suen
 from auranav.types import BoolGrid
 
 SAMPLE_SPACING_PX = 0.5
 """Spacing of the centre-line polyline's points, in pixels."""
-
-# Neighbour offsets P2..P9 of Zhang-Suen (N, NE, E, SE, S, SW, W, NW); bit k is neighbour k.
-_OFFSETS = ((-1, 0), (-1, 1), (0, 1), (1, 1), (1, 0), (1, -1), (0, -1), (-1, -1))
 
 
 class PathTopologyError(InputError):
@@ -61,52 +60,11 @@ class PathTopologyError(InputError):
         self.world_m = world_m
 
 
-def _lookup_tables() -> tuple[
-    NDArray[np.uint8], NDArray[np.uint8], NDArray[np.bool_], NDArray[np.bool_]
-]:
-    """Return per-code neighbour count, run count and the two Zhang-Suen deletion tables."""
-    codes = np.arange(256)
-    bits = (codes[:, None] >> np.arange(8)) & 1  # (256, 8): P2..P9
-    count = bits.sum(axis=1).astype(np.uint8)
-    runs = ((bits == 0) & (np.roll(bits, -1, axis=1) == 1)).sum(axis=1).astype(np.uint8)
-    p2, p4, p6, p8 = bits[:, 0], bits[:, 2], bits[:, 4], bits[:, 6]
-    base = (count >= 2) & (count <= 6) & (runs == 1)
-    first = base & (p2 * p4 * p6 == 0) & (p4 * p6 * p8 == 0)
-    second = base & (p2 * p4 * p8 == 0) & (p2 * p6 * p8 == 0)
-    return count, runs, first, second
-
-
-_COUNT, _RUNS, _DELETE_FIRST, _DELETE_SECOND = _lookup_tables()
-
-
-def _codes(
-    img: NDArray[np.uint8], rows: NDArray[np.intp], cols: NDArray[np.intp]
-) -> NDArray[np.uint8]:
-    code = np.zeros(rows.shape, dtype=np.uint8)
-    for k, (dr, dc) in enumerate(_OFFSETS):
-        code |= img[rows + dr, cols + dc] << np.uint8(k)
-    return code
-
-
-def _thin(img: NDArray[np.uint8]) -> NDArray[np.uint8]:
-    """Zhang-Suen thinning of a 0/1 image with a zero border; works on the foreground only."""
-    img = img.copy()
-    rows, cols = np.nonzero(img)
-    while True:
-        changed = False
-        for table in (_DELETE_FIRST, _DELETE_SECOND):
-            delete = table[_codes(img, rows, cols)]
-            if delete.any():
-                changed = True
-                img[rows[delete], cols[delete]] = 0
-                rows, cols = rows[~delete], cols[~delete]
-        if not changed:
-            return img
-
-
 def _end_like(code: NDArray[np.uint8]) -> NDArray[np.bool_]:
     """Pixels whose removal cannot split the skeleton: a tip, or a bump on a corner."""
-    return np.asarray((_COUNT[code] <= 1) | ((_RUNS[code] == 1) & (_COUNT[code] <= 3)))
+    return np.asarray(
+        (NEIGHBOUR_COUNT[code] <= 1) | ((NEIGHBOUR_RUNS[code] == 1) & (NEIGHBOUR_COUNT[code] <= 3))
+    )
 
 
 def _prune(skel: NDArray[np.uint8], length_px: int) -> NDArray[np.uint8]:
@@ -114,12 +72,12 @@ def _prune(skel: NDArray[np.uint8], length_px: int) -> NDArray[np.uint8]:
     pruned = skel.copy()
     rows, cols = np.nonzero(pruned)
     for _ in range(length_px):
-        end = _end_like(_codes(pruned, rows, cols))
+        end = _end_like(codes_at(pruned, rows, cols))
         if not end.any() or end.all():
             break
         pruned[rows[end], cols[end]] = 0
         rows, cols = rows[~end], cols[~end]
-    ends = _end_like(_codes(pruned, rows, cols))
+    ends = _end_like(codes_at(pruned, rows, cols))
     if not ends.any():
         return pruned
     grown = np.zeros(skel.shape, dtype=bool)
@@ -131,8 +89,8 @@ def _prune(skel: NDArray[np.uint8], length_px: int) -> NDArray[np.uint8]:
     out = (pruned.astype(bool) | grown).astype(np.uint8)
     # One pass removes the corner bumps the regrowth brought back (and at most a tip pixel).
     rows, cols = np.nonzero(out)
-    code = _codes(out, rows, cols)
-    bump = (_RUNS[code] == 1) & (_COUNT[code] >= 2) & (_COUNT[code] <= 3)
+    code = codes_at(out, rows, cols)
+    bump = (NEIGHBOUR_RUNS[code] == 1) & (NEIGHBOUR_COUNT[code] >= 2) & (NEIGHBOUR_COUNT[code] <= 3)
     out[rows[bump], cols[bump]] = 0
     return out
 
@@ -168,8 +126,8 @@ class PathShape:
     def length_m(self) -> float:
         """Length of the centre line (a loop includes its closing segment), in metres."""
         p = self.centre_px
-        seg = np.diff(np.vstack([p, p[:1]]) if self.closed else p, axis=0)
-        return float(np.hypot(seg[:, 0], seg[:, 1]).sum() * self.frame.resolution_m)
+        length_px = polyline.closed_length(p) if self.closed else polyline.length(p)
+        return length_px * self.frame.resolution_m
 
     @property
     def orientation(self) -> Literal["ccw", "cw"]:
@@ -204,13 +162,8 @@ def _order_skeleton(skel: NDArray[np.uint8], ends: NDArray[np.intp]) -> NDArray[
 
 
 def _resample(points: NDArray[np.float64], closed: bool, spacing: float) -> NDArray[np.float64]:
-    p = np.vstack([points, points[:1]]) if closed else points
-    seg = np.hypot(*np.diff(p, axis=0).T)
-    s = np.concatenate([[0.0], np.cumsum(seg)])
-    total = s[-1]
-    n = max(int(round(total / spacing)), 2)
-    t = np.linspace(0.0, total, n, endpoint=not closed)
-    return np.stack([np.interp(t, s, p[:, 0]), np.interp(t, s, p[:, 1])], axis=1)
+    total = polyline.closed_length(points) if closed else polyline.length(points)
+    return polyline.resample(points, max(int(round(total / spacing)), 2), closed=closed)
 
 
 def _smooth(points: NDArray[np.float64], closed: bool, sigma: float) -> NDArray[np.float64]:
@@ -324,15 +277,15 @@ def analyse_path(
         )
 
     inside = cv2.distanceTransform(crop, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)  # exact EDT
-    skel = _thin(crop)
+    skel = zhang_suen(crop)
     skel_rows, skel_cols = np.nonzero(skel)
     half_width_guess = max(float(np.median(inside[skel_rows, skel_cols])) - 0.5, 0.5)
     prune_px = int(np.ceil(4.0 * half_width_guess)) + 2
     prune_px = max(min(prune_px, skel_rows.size // 4), 1)
     skel = _prune(skel, prune_px)
     skel_rows, skel_cols = np.nonzero(skel)
-    code = _codes(skel, skel_rows, skel_cols)
-    junction = _RUNS[code] >= 3
+    code = codes_at(skel, skel_rows, skel_cols)
+    junction = NEIGHBOUR_RUNS[code] >= 3
     if junction.any():
         jr, jc = skel_rows[junction], skel_cols[junction]
         r, c = int(jr[0]) + r0, int(jc[0]) + c0

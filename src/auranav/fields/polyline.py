@@ -1,16 +1,34 @@
-"""Polyline arithmetic: arclength, point at an arclength, cut, projection.
+"""Polyline arithmetic: arclength, point at an arclength, cut, resampling, projection.
+
+The one place for this arithmetic: fields, the world's route graph and legs, the traffic
+manager's loop coordinate, the metrics (cross-track error, overtakes) and the gym's leg progress
+all use it, so that they agree on where a point lies along a line.
 
 A polyline is an ``(N, 2)`` float64 array of points (world metres or pixel coordinates; the
 functions do not care which, as long as one call uses one unit). Arclengths are measured from
-the first point along the segments.
+the first point along the segments. The functions take a plain array; :class:`Polyline` holds
+one prepared for many nearest-point queries (open, or closed with a wrapping arclength).
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.spatial import cKDTree
 
+from auranav.errors import InputError
 from auranav.types import Points
+
+CANDIDATE_VERTICES = (8, 64)
+"""Nearest vertices whose segments :meth:`Polyline.locate_many` checks first, then on a miss."""
+
+BRUTE_FORCE_SEGMENTS = 64
+"""Polylines with at most this many segments are searched segment by segment."""
+
+_CHUNK_ELEMENTS = 1 << 20
+"""Point-segment pairs per block of the brute-force fallback (bounds its memory)."""
 
 
 def arclength(points: Points) -> NDArray[np.float64]:
@@ -33,15 +51,94 @@ def arclength(points: Points) -> NDArray[np.float64]:
 
 
 def length(points: Points) -> float:
-    """Return the length of a polyline (0 for fewer than two points)."""
+    """Return the length of a polyline (0 for fewer than two points).
+
+    Parameters
+    ----------
+    points : (N, 2) float array
+        The polyline.
+
+    Returns
+    -------
+    float
+    """
     return float(arclength(points)[-1]) if len(points) > 1 else 0.0
 
 
+def closed_length(points: Points) -> float:
+    """Return the length of a closed polyline, its closing segment (last to first) included.
+
+    Parameters
+    ----------
+    points : (N, 2) float array
+        The loop's points, the first not repeated at the end.
+
+    Returns
+    -------
+    float
+    """
+    pts = np.asarray(points, dtype=np.float64)
+    return length(np.vstack([pts, pts[:1]])) if len(pts) > 1 else 0.0
+
+
+def points_at(points: Points, s: ArrayLike) -> NDArray[np.float64]:
+    """Return the points at arclengths ``s`` (each clamped to the polyline).
+
+    Parameters
+    ----------
+    points : (N, 2) float array
+        The polyline.
+    s : (M,) array-like
+        Arclengths from its first point.
+
+    Returns
+    -------
+    (M, 2) float64 array
+    """
+    arc = arclength(points)
+    at = np.asarray(s, dtype=np.float64)
+    return np.stack([np.interp(at, arc, points[:, 0]), np.interp(at, arc, points[:, 1])], axis=-1)
+
+
 def point_at(points: Points, s: float) -> NDArray[np.float64]:
-    """Return the point at arclength ``s`` (clamped to the polyline), shape (2,)."""
+    """Return the point at arclength ``s`` (clamped to the polyline), shape (2,).
+
+    Parameters
+    ----------
+    points : (N, 2) float array
+        The polyline.
+    s : float
+        Arclength from its first point.
+
+    Returns
+    -------
+    (2,) float64 array
+    """
     arc = arclength(points)
     s = float(np.clip(s, 0.0, arc[-1]))
     return np.array([np.interp(s, arc, points[:, 0]), np.interp(s, arc, points[:, 1])])
+
+
+def resample(points: Points, count: int, *, closed: bool = False) -> NDArray[np.float64]:
+    """Return ``count`` points evenly spaced along a polyline.
+
+    Parameters
+    ----------
+    points : (N, 2) float array
+        The polyline (for a closed one, the first point not repeated at the end).
+    count : int
+        Number of points, >= 2.
+    closed : bool
+        Closed: the closing segment counts and the points wrap (the last lies one spacing before
+        the first). Open: the first and last points are the polyline's ends.
+
+    Returns
+    -------
+    (count, 2) float64 array
+    """
+    p = np.vstack([points, points[:1]]) if closed else np.asarray(points, dtype=np.float64)
+    total = length(p)
+    return points_at(p, np.linspace(0.0, total, count, endpoint=not closed))
 
 
 def cut(points: Points, start: float, end: float) -> Points:
@@ -64,7 +161,19 @@ def cut(points: Points, start: float, end: float) -> Points:
 
 
 def split(points: Points, s: float) -> tuple[Points, Points]:
-    """Return the two parts of a polyline before and after arclength ``s`` (sharing that point)."""
+    """Return the two parts of a polyline before and after arclength ``s`` (sharing that point).
+
+    Parameters
+    ----------
+    points : (N, 2) float array
+        The polyline.
+    s : float
+        Arclength from its first point (clamped to the polyline).
+
+    Returns
+    -------
+    tuple of (M, 2) float64 arrays
+    """
     arc = arclength(points)
     s = float(np.clip(s, 0.0, arc[-1]))
     p = point_at(points, s)
@@ -90,25 +199,281 @@ def project(points: Points, p: ArrayLike) -> tuple[float, float, NDArray[np.floa
     foot : (2,) float64 array
         The nearest point.
     """
+    line = Polyline(points)
     q = np.asarray(p, dtype=np.float64)
-    a, b = points[:-1], points[1:]
-    ab = b - a
-    denom = np.einsum("ij,ij->i", ab, ab)
-    t = np.clip(np.einsum("ij,ij->i", q - a, ab) / np.where(denom > 0, denom, 1.0), 0.0, 1.0)
-    foot = a + t[:, None] * ab
-    d = np.linalg.norm(foot - q, axis=1)
-    i = int(np.argmin(d))
-    seg = np.linalg.norm(ab, axis=1)
-    s = float(seg[:i].sum() + t[i] * seg[i])
-    return float(d[i]), s, foot[i]
+    i, t, dist, _ = line.nearest_segment(float(q[0]), float(q[1]))
+    s = float(line.vertex_s[i] + t * line.segment_length[i])
+    foot: NDArray[np.float64] = line.segment_start[i] + t * line.segment_vector[i]
+    return dist, s, foot
+
+
+def nearest_vertex(points: Points, p: ArrayLike) -> int:
+    """Return the index of the polyline's vertex nearest to ``p`` (the first one on a tie).
+
+    Parameters
+    ----------
+    points : (N, 2) float array, N >= 1
+        The polyline.
+    p : (2,) array-like
+        The point.
+
+    Returns
+    -------
+    int
+    """
+    q = np.asarray(p, dtype=np.float64)
+    return int(np.argmin(np.linalg.norm(np.asarray(points) - q, axis=1)))
 
 
 def direction(points: Points, reach: float) -> NDArray[np.float64]:
     """Return the unit vector from the first point to the point ``reach`` along the polyline.
 
-    ``reach`` is capped at half the polyline's length; a degenerate polyline gives (1, 0).
+    Parameters
+    ----------
+    points : (N, 2) float array
+        The polyline.
+    reach : float
+        How far along to aim; capped at half the polyline's length.
+
+    Returns
+    -------
+    (2,) float64 array
+        Unit vector; (1, 0) for a degenerate polyline.
     """
     s = min(reach, length(points) / 2)
     d = point_at(points, s) - points[0]
     n = float(np.linalg.norm(d))
     return d / n if n > 0 else np.array([1.0, 0.0])
+
+
+def angle_deg(u: NDArray[np.float64], v: NDArray[np.float64]) -> float:
+    """Return the angle between two unit vectors, in degrees (0 to 180).
+
+    Parameters
+    ----------
+    u, v : (2,) float arrays
+        Unit vectors (as :func:`direction` returns them).
+
+    Returns
+    -------
+    float
+    """
+    return math.degrees(math.acos(float(np.clip(np.dot(u, v), -1.0, 1.0))))
+
+
+class Polyline:
+    """A polyline prepared for many nearest-point queries.
+
+    Parameters
+    ----------
+    points : (N, 2) float array
+        The vertices, N >= 2 (N >= 3 when closed). A closed polyline's last point may repeat its
+        first; the closing segment is added otherwise.
+    closed : bool
+        Closed: arclengths wrap at :attr:`length` and the closing segment counts.
+
+    Notes
+    -----
+    The signed offset of :meth:`locate` is positive to the left of the direction of travel
+    (from the first vertex to the last). Both query methods compute the foot point on every
+    candidate segment with the same arithmetic, so one point located singly or among many gets
+    the same answer.
+    """
+
+    def __init__(self, points: Points, *, closed: bool = False) -> None:
+        pts = np.asarray(points, dtype=np.float64)
+        least = 3 if closed else 2
+        if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) < least:
+            raise InputError(f"a polyline needs (N >= {least}, 2) points, got shape {pts.shape}")
+        if closed and np.allclose(pts[0], pts[-1]):
+            pts = pts[:-1]
+        self.closed = closed
+        self.vertices = pts
+        """The vertices (a closed polyline's first not repeated at the end)."""
+        ends = np.roll(pts, -1, axis=0) if closed else pts[1:]
+        self._a = pts if closed else pts[:-1]
+        self._ab = ends - self._a
+        self._seg_len = np.hypot(self._ab[:, 0], self._ab[:, 1])
+        self._seg_len_sq = np.maximum(self._seg_len**2, 1e-18)
+        self._s0 = np.concatenate([[0.0], np.cumsum(self._seg_len)[:-1]])
+        self.length = float(self._seg_len.sum())
+        """Length, the closing segment included when closed."""
+        self._tree: cKDTree | None = None
+
+    @property
+    def segment_count(self) -> int:
+        """Number of segments."""
+        return int(self._seg_len.shape[0])
+
+    @property
+    def segment_start(self) -> Points:
+        """(M, 2) first point of every segment."""
+        return self._a
+
+    @property
+    def segment_vector(self) -> Points:
+        """(M, 2) end minus start of every segment."""
+        return self._ab
+
+    @property
+    def segment_length(self) -> NDArray[np.float64]:
+        """(M,) length of every segment."""
+        return self._seg_len
+
+    @property
+    def vertex_s(self) -> NDArray[np.float64]:
+        """(M,) arclength of every segment's first point."""
+        return self._s0
+
+    def locate(self, x: float, y: float) -> tuple[float, float]:
+        """Return ``(s, offset)`` of the nearest point: arclength and signed distance.
+
+        Parameters
+        ----------
+        x, y : float
+            The point.
+
+        Returns
+        -------
+        tuple of float
+            ``s`` in [0, length] (open) or [0, length) (closed); ``offset`` positive to the
+            left of the direction of travel, its magnitude the distance.
+        """
+        i, t, dist, side = self.nearest_segment(x, y)
+        offset = dist if side >= 0 else -dist
+        return self._wrap(float(self._s0[i] + t * self._seg_len[i])), offset
+
+    def nearest_segment(self, x: float, y: float) -> tuple[int, float, float, float]:
+        """Return the segment nearest to a point, checking every segment.
+
+        Parameters
+        ----------
+        x, y : float
+            The point.
+
+        Returns
+        -------
+        index : int
+            Of the segment (the first one on a tie).
+        t : float
+            Place of the foot point on it, 0 at its start, 1 at its end.
+        distance : float
+            From the point to the foot point.
+        side : float
+            Cross product of the segment vector and the point relative to its start: positive
+            when the point lies to the left.
+        """
+        p = np.array([x, y], dtype=np.float64)
+        rel = p - self._a
+        t = np.clip(np.einsum("ij,ij->i", rel, self._ab) / self._seg_len_sq, 0.0, 1.0)
+        nearest = self._a + t[:, None] * self._ab
+        dist = np.hypot(*(p - nearest).T)
+        i = int(np.argmin(dist))
+        side = float(self._ab[i, 0] * rel[i, 1] - self._ab[i, 1] * rel[i, 0])
+        return i, float(t[i]), float(dist[i]), side
+
+    def locate_many(self, points: Points) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Return the arclength and signed offset of the nearest point to each of ``points``.
+
+        Exact: the segments next to the nearest vertices are checked first; a point for which
+        a segment further away could still be nearer (its candidate distance plus half the
+        longest segment reaches past the farthest candidate vertex) is checked again with more
+        candidates, then against every segment.
+
+        Parameters
+        ----------
+        points : (N, 2) float array
+            The points.
+
+        Returns
+        -------
+        s, offset : (N,) float64 arrays
+            As :meth:`locate`.
+        """
+        pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+        s = np.empty(len(pts))
+        offset = np.empty(len(pts))
+        m = self.segment_count
+        if m <= BRUTE_FORCE_SEGMENTS:
+            self._locate_on(pts, np.arange(len(pts)), _every(len(pts), m), s, offset)
+            return s, offset
+        todo = np.arange(len(pts))
+        reach = 0.5 * float(self._seg_len.max())
+        for k in CANDIDATE_VERTICES:
+            if todo.size == 0:
+                return s, offset
+            k = min(k, len(self.vertices))
+            far, near = self._vertex_tree().query(pts[todo], k=k)
+            segs = np.concatenate([near - 1, near], axis=1)
+            segs = segs % m if self.closed else np.clip(segs, 0, m - 1)
+            dist = self._locate_on(pts, todo, segs, s, offset)
+            if k == len(self.vertices):
+                return s, offset
+            todo = todo[dist + reach >= far[:, -1]]
+        step = max(1, _CHUNK_ELEMENTS // m)
+        for lo in range(0, todo.size, step):
+            rows = todo[lo : lo + step]
+            self._locate_on(pts, rows, _every(len(rows), m), s, offset)
+        return s, offset
+
+    def point_at(self, s: float) -> NDArray[np.float64]:
+        """Return the point at arclength ``s`` (taken modulo the length when closed, else clamped).
+
+        Parameters
+        ----------
+        s : float
+            Arclength.
+
+        Returns
+        -------
+        (2,) float64 array
+        """
+        s = self._wrap(s) if self.closed else min(max(s, 0.0), self.length)
+        i = max(int(np.searchsorted(self._s0, s, side="right") - 1), 0)
+        t = (s - self._s0[i]) / self._seg_len[i] if self._seg_len[i] > 0 else 0.0
+        out: NDArray[np.float64] = self._a[i] + min(t, 1.0) * self._ab[i]
+        return out
+
+    def _wrap(self, s: float) -> float:
+        return s % self.length if self.closed and self.length > 0 else s
+
+    def _vertex_tree(self) -> cKDTree:
+        if self._tree is None:
+            self._tree = cKDTree(self.vertices)
+        return self._tree
+
+    def _locate_on(
+        self,
+        pts: Points,
+        rows: NDArray[np.intp],
+        segs: NDArray[np.intp],
+        s: NDArray[np.float64],
+        offset: NDArray[np.float64],
+    ) -> NDArray[np.float64]:
+        """Locate ``pts[rows]`` on their candidate segments (one row of ``segs`` each).
+
+        Writes ``s`` and ``offset`` at ``rows``; returns the distances found.
+        """
+        p = pts[rows][:, None, :]
+        a = self._a[segs]
+        ab = self._ab[segs]
+        rel = p - a
+        t = np.clip(np.einsum("nkj,nkj->nk", rel, ab) / self._seg_len_sq[segs], 0.0, 1.0)
+        diff = p - (a + t[..., None] * ab)
+        dist = np.hypot(diff[..., 0], diff[..., 1])
+        j = np.argmin(dist, axis=1)
+        n = np.arange(len(rows))
+        best: NDArray[np.float64] = dist[n, j]
+        seg = segs[n, j]
+        cross = ab[n, j, 0] * rel[n, j, 1] - ab[n, j, 1] * rel[n, j, 0]
+        along = self._s0[seg] + t[n, j] * self._seg_len[seg]
+        if self.closed and self.length > 0:
+            along = along % self.length
+        s[rows] = along
+        offset[rows] = np.where(cross >= 0, best, -best)
+        return best
+
+
+def _every(rows: int, segments: int) -> NDArray[np.intp]:
+    """Every segment index as the candidates of each of ``rows`` points."""
+    return np.broadcast_to(np.arange(segments), (rows, segments))

@@ -5,9 +5,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
 
 from auranav.errors import InputError
+from auranav.fields.polyline import Polyline
 from auranav.types import Points
 
 
@@ -48,13 +48,8 @@ class LegLine:
         line = np.asarray(centre_m, dtype=np.float64)
         if line.ndim != 2 or line.shape[0] < 2 or line.shape[1] != 2:
             raise InputError(f"a leg's centre line must be (N >= 2, 2), got shape {line.shape}")
-        self._a = line[:-1]
-        self._ab = np.diff(line, axis=0)
-        self._ab2 = np.maximum(np.einsum("ij,ij->i", self._ab, self._ab), 1e-18)
-        seg = np.sqrt(self._ab2)
-        self._s0: NDArray[np.float64] = np.concatenate([[0.0], np.cumsum(seg)[:-1]])
-        self._seg = seg
-        self.length_m = float(seg.sum())
+        self._line = Polyline(line)
+        self.length_m = self._line.length
 
     def locate(self, x_m: float, y_m: float) -> LegStation:
         """Return the nearest centre-line point's arc length and the distance to it.
@@ -68,11 +63,5 @@ class LegLine:
         -------
         LegStation
         """
-        ap = np.array([x_m, y_m]) - self._a
-        t = np.clip(np.einsum("ij,ij->i", ap, self._ab) / self._ab2, 0.0, 1.0)
-        off = ap - t[:, None] * self._ab
-        d2 = np.einsum("ij,ij->i", off, off)
-        i = int(np.argmin(d2))
-        return LegStation(
-            float(self._s0[i] + t[i] * self._seg[i]), float(np.sqrt(d2[i])), self.length_m
-        )
+        s_m, offset_m = self._line.locate(x_m, y_m)
+        return LegStation(s_m, abs(offset_m), self.length_m)

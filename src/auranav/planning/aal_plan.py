@@ -22,6 +22,7 @@ from typing import Any, ClassVar, Protocol
 from statemachine import State, StateMachine
 
 from auranav.schemas.ids import SchemaId
+from auranav.world.leg_kind import LegKind
 
 _M = SchemaId.MOVE_ROBOT
 _W = SchemaId.WAIT_FOR_OBSTACLE
@@ -37,8 +38,8 @@ class PlanRunner(Protocol):
     """What the machine's callbacks need from the plan sequencer that runs it."""
 
     @property
-    def leg_kind(self) -> str:
-        """Kind of the leg to drive now (``LEAVE``, ``TRANSIT``, ``DESCEND``), "" if none."""
+    def leg_kind(self) -> LegKind | None:
+        """Kind of the leg to drive now, None if none."""
         ...
 
     def instantiate(self, state: str, group: frozenset[SchemaId]) -> None:
@@ -117,15 +118,15 @@ class AalPlan(StateMachine):
 
     def leg_leaves(self) -> bool:
         """Guard: the current leg leaves a station."""
-        return self.runner.leg_kind == "LEAVE"
+        return self.runner.leg_kind is LegKind.LEAVE
 
     def leg_transits(self) -> bool:
         """Guard: the current leg runs along the transit loop."""
-        return self.runner.leg_kind == "TRANSIT"
+        return self.runner.leg_kind is LegKind.TRANSIT
 
     def leg_descends(self) -> bool:
         """Guard: the current leg descends to the target station."""
-        return self.runner.leg_kind == "DESCEND"
+        return self.runner.leg_kind is LegKind.DESCEND
 
     # --- entry actions (deinstantiate, call) ------------------------------------------------
 

@@ -60,7 +60,7 @@ class PlanState(Message):
     leg_index, leg_count : int
         Position of the current leg in the plan (``-1``/``0`` without a plan).
     leg_kind : str
-        ``LEAVE``, ``TRANSIT``, ``DESCEND`` or "".
+        ``LegKind.name`` of the current leg (``LEAVE``, ``TRANSIT``, ``DESCEND``), "" without one.
     start_tag, end_tag : int
         Waypoint tags of the current leg (``-1`` without one).
     target_tag : int

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 from auranav.errors import InputError
 from auranav.services.topology import TagRole, Topology
+from auranav.world.leg_kind import LegKind
 from auranav.world.world import normalise_station_name
 
 
@@ -38,15 +39,15 @@ class PlannedLeg:
 
     Parameters
     ----------
-    kind : str
-        ``LEAVE`` (station to gateway), ``TRANSIT`` (along the loop) or ``DESCEND``.
+    kind : LegKind
+        What the leg does (station to gateway, along the loop, down to the station).
     start_tag, end_tag : int
         Waypoint tags at the ends.
     key : str
         Text form of the leg key (the field server's key).
     """
 
-    kind: str
+    kind: LegKind
     start_tag: int
     end_tag: int
     key: str
@@ -98,7 +99,7 @@ class Plan:
         """Return ``"1000 -LEAVE-> 1002 -TRANSIT-> 21 -DESCEND-> 20"``."""
         parts = [str(self.legs[0].start_tag)]
         for leg in self.legs:
-            parts.append(f"-{leg.kind}-> {leg.end_tag}")
+            parts.append(f"-{leg.kind.name}-> {leg.end_tag}")
         return " ".join(parts)
 
 
@@ -200,7 +201,7 @@ class PathSequencer:
         if self.topology.tags[target_tag].role is not TagRole.STATION:
             raise PlanningError(f"tag {target_tag} is not a station")
         legs = tuple(
-            PlannedLeg(leg.kind_name, leg.start_tag, leg.end_tag, leg.key_text)
+            PlannedLeg(leg.kind, leg.start_tag, leg.end_tag, leg.key_text)
             for leg in self.topology.legs(start_tag, target_tag)
         )
         if not legs:

@@ -58,6 +58,7 @@ from auranav.schemas.ids import SchemaId
 from auranav.schemas.messages import LegGoal, SchemaResult
 from auranav.schemas.traffic_advice import FOLLOW_SENDER
 from auranav.services.beacon_messages import Waypoint
+from auranav.world.leg_kind import LegKind
 
 _log = logging.getLogger(__name__)
 
@@ -221,10 +222,10 @@ class PlanSequencer:
         return self.plan.legs[self.leg_index]
 
     @property
-    def leg_kind(self) -> str:
-        """Kind of the leg driven now ("" without one)."""
+    def leg_kind(self) -> LegKind | None:
+        """Kind of the leg driven now (None without one)."""
         leg = self.leg
-        return leg.kind if leg is not None else ""
+        return leg.kind if leg is not None else None
 
     def plan_state(self) -> PlanState:
         """Return the current :class:`PlanState` message.
@@ -239,7 +240,7 @@ class PlanSequencer:
             state=self.state,
             leg_index=self.leg_index,
             leg_count=len(self.plan.legs) if self.plan else 0,
-            leg_kind=leg.kind if leg else "",
+            leg_kind=leg.kind.name if leg else "",
             start_tag=leg.start_tag if leg else -1,
             end_tag=leg.end_tag if leg else -1,
             target_tag=self.plan.target_tag if self.plan else -1,
@@ -395,16 +396,16 @@ class PlanSequencer:
         kind = self.plan.legs[following].kind
         if self.state == "navigate_to_gateway" and self._permits is not None:
             self._ask(PermitKind.RELEASE, leg.end_tag)
-        if kind == "DESCEND":
+        if kind is LegKind.DESCEND:
             if self._permits is None:
                 self._advance(following, "descend")
             else:
                 self._pending_descend = (following, result.tag_id)
                 self._ask(PermitKind.ENTER_SPUR, result.tag_id)
-        elif kind == "TRANSIT":
+        elif kind is LegKind.TRANSIT:
             self._advance(following, "ascend" if self.state == "navigate_to_gateway" else "transit")
         else:
-            self._fault(f"unexpected {kind} leg after tag {result.tag_id}")
+            self._fault(f"unexpected {kind.name} leg after tag {result.tag_id}")
 
     def _advance(self, following: int, event: str) -> None:
         self.leg_index = following

@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from auranav.errors import InputError
+from auranav.fields.polyline import Polyline
 from auranav.planning.config import TrafficConfig
 from auranav.types import Points
 
@@ -131,15 +132,10 @@ class TrafficMap:
         loop = np.asarray(loop_m, dtype=np.float64)
         if loop.ndim != 2 or loop.shape[1] != 2 or len(loop) < 3:
             raise InputError(f"loop_m must be (N >= 3, 2) points, got shape {loop.shape}")
-        if np.allclose(loop[0], loop[-1]):
-            loop = loop[:-1]
-        self.loop_m = loop
-        seg = np.roll(loop, -1, axis=0) - loop
-        self._seg = seg
-        self._seg_len = np.hypot(seg[:, 0], seg[:, 1])
-        self._s0 = np.concatenate([[0.0], np.cumsum(self._seg_len)[:-1]])
-        self._seg_len_sq = np.maximum(self._seg_len**2, 1e-18)
-        self.length_m = float(self._seg_len.sum())
+        self.loop = Polyline(loop, closed=True)
+        """The loop's centre line: the one arclength coordinate the metrics use too."""
+        self.loop_m = self.loop.vertices
+        self.length_m = self.loop.length
         self._positions: dict[tuple[float, float], tuple[float, float]] = {}
         """Memo of :meth:`loop_position` (a robot's position is asked about until it moves)."""
         self.tags_m = dict(tags_m)
@@ -183,15 +179,7 @@ class TrafficMap:
         found = self._positions.get(key)
         if found is not None:
             return found
-        p = np.asarray(key, dtype=np.float64)
-        rel = p - self.loop_m
-        t = np.clip(np.einsum("ij,ij->i", rel, self._seg) / self._seg_len_sq, 0.0, 1.0)
-        nearest = self.loop_m + t[:, None] * self._seg
-        dist = np.hypot(*(p - nearest).T)
-        i = int(np.argmin(dist))
-        side = self._seg[i, 0] * rel[i, 1] - self._seg[i, 1] * rel[i, 0]
-        signed = float(dist[i]) if side >= 0 else -float(dist[i])
-        found = (float(self._s0[i] + t[i] * self._seg_len[i]), signed)
+        found = self.loop.locate(*key)
         if len(self._positions) >= POSITION_MEMO_SIZE:
             self._positions.clear()
         self._positions[key] = found
@@ -210,10 +198,7 @@ class TrafficMap:
         tuple of float
             World (x, y) in metres.
         """
-        s = s_m % self.length_m
-        i = int(np.searchsorted(self._s0, s, side="right") - 1)
-        t = (s - self._s0[i]) / self._seg_len[i] if self._seg_len[i] > 0 else 0.0
-        x, y = self.loop_m[i] + t * self._seg[i]
+        x, y = self.loop.point_at(s_m)
         return (float(x), float(y))
 
     def behind_m(self, s_from: float, s_to: float) -> float:
@@ -335,8 +320,9 @@ def traffic_map_from_graph(graph: RouteGraph) -> TrafficMap:
     -------
     TrafficMap
     """
+    from auranav.world.leg_kind import LegKind
     from auranav.world.route_graph import concatenate
-    from auranav.world.routes import LegKind, route
+    from auranav.world.routes import route
 
     world = graph.world
     loop = concatenate(graph.graph, [*graph.loop, graph.loop[0]])

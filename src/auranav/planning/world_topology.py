@@ -16,8 +16,9 @@ from collections.abc import Mapping, Sequence
 
 from auranav.errors import InputError
 from auranav.services.topology import LegView, SimpleLeg, TagInfo, TagRole
+from auranav.world.leg_kind import LegKind
 from auranav.world.route_graph import RouteGraph
-from auranav.world.routes import LegKind, RouteParams, route
+from auranav.world.routes import RouteParams, route
 from auranav.world.track_parameters import derive_track_parameters
 
 
@@ -43,9 +44,9 @@ class WorldTopology:
         for station in graph.world.stations:
             assert station.station is not None
             for leg in self.legs(station.id, station.id):  # a lap: gateway and descent forks
-                if leg.kind_name == "LEAVE":
+                if leg.kind is LegKind.LEAVE:
                     forks[leg.end_tag] = station.station
-                if leg.kind_name == "DESCEND":
+                if leg.kind is LegKind.DESCEND:
                     forks[leg.start_tag] = station.station
         tags: dict[int, TagInfo] = {}
         for tag in graph.world.tags:
@@ -124,7 +125,7 @@ class WorldTopology:
                 found = route(self.graph, pose, goal, self.params)
                 return tuple(
                     SimpleLeg(
-                        leg.kind.name,
+                        leg.kind,
                         leg.start_tag.id if leg.start_tag is not None else start_tag,
                         leg.end_tag.id,
                         str(leg.key),
@@ -149,7 +150,5 @@ class WorldTopology:
             kind = leg.kind
             if i == 0 and start.station is None and kind is LegKind.LEAVE:
                 kind = LegKind.TRANSIT  # a pose on the loop does not leave a station
-            out.append(
-                SimpleLeg(kind.name, first if i else start_tag, leg.end_tag.id, str(leg.key))
-            )
+            out.append(SimpleLeg(kind, first if i else start_tag, leg.end_tag.id, str(leg.key)))
         return tuple(out)

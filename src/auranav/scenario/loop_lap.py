@@ -24,6 +24,7 @@ from typing import Literal
 import numpy as np
 
 from auranav.errors import InputError
+from auranav.fields import polyline
 from auranav.fields.grid_frame import GridFrame
 from auranav.fields.path_fields import along_path_field, toward_path_field
 from auranav.fields.path_image import line_mask
@@ -45,6 +46,7 @@ from auranav.sim.floor_map import FloorMap
 from auranav.sim.robot_spec import RobotSpec
 from auranav.types import Points
 from auranav.world.layout import Layout, RoundedRectangle
+from auranav.world.leg_kind import LegKind
 from auranav.world.render import render_layout
 from auranav.world.world import load_world
 
@@ -77,7 +79,7 @@ class LoopCourse:
     @property
     def length_m(self) -> float:
         """Length of the centre line, metres."""
-        return float(np.linalg.norm(np.diff(self.centre_m, axis=0), axis=1).sum())
+        return polyline.length(self.centre_m)
 
     def start_pose(self) -> tuple[float, float, float]:
         """Return a pose on the middle of the bottom straight, facing the travel direction."""
@@ -153,7 +155,7 @@ class LapResult:
 def _schema_stack(rig: SimRig, course: LoopCourse, robot: str, config: SchemaConfig) -> None:
     topology = TableTopology(
         [TagInfo(_START_TAG, TagRole.STATION, "start"), TagInfo(_NEVER_TAG, TagRole.STATION, "x")],
-        {(_START_TAG, _NEVER_TAG): [SimpleLeg("TRANSIT", _START_TAG, _NEVER_TAG, LOOP_KEY)]},
+        {(_START_TAG, _NEVER_TAG): [SimpleLeg(LegKind.TRANSIT, _START_TAG, _NEVER_TAG, LOOP_KEY)]},
     )
     serve_beacon(rig.bus, Beacon(topology))
     server = FieldServer({LOOP_KEY: course.fields})
@@ -250,8 +252,7 @@ def run_laps(
     limit = 2.0 * target_m / speed_mps + 5.0
     timing = rig.run(done, time_limit_s=limit, check_period_s=0.05)
     (track,) = rig.tracks()
-    step = np.linalg.norm(np.diff(track.xy, axis=0), axis=1)
-    dist = np.concatenate([[0.0], np.cumsum(step)])
+    dist = polyline.arclength(track.xy)
     settle_index = int(np.searchsorted(dist, settle_m))
     start_s = float(track.time_s[min(settle_index, len(track.time_s) - 1)])
     interval = LegInterval(robot, start_s, math.inf, course.centre_m, LOOP_KEY)

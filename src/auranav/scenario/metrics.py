@@ -30,9 +30,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.spatial import cKDTree
 
 from auranav.errors import InputError
+from auranav.fields.polyline import Polyline
 from auranav.types import Points
 
 MOVING_SPEED_MPS = 0.01
@@ -201,27 +201,8 @@ def polyline_distance(points: Points, polyline: Points) -> FloatArray:
     if line.shape[0] == 1:
         single: FloatArray = np.asarray(np.linalg.norm(pts - line[0], axis=1), dtype=np.float64)
         return single
-    # candidates: segments next to the k nearest vertices; exact on a densely sampled curve,
-    # checked against every segment when the polyline is short
-    m = line.shape[0]
-    if m <= 64:
-        seg = np.arange(m - 1)[None, :].repeat(pts.shape[0], axis=0)
-    else:
-        k = min(8, m)
-        _, near = cKDTree(line).query(pts, k=k)
-        seg = np.concatenate([near - 1, near], axis=1)
-        seg = np.clip(seg, 0, m - 2)
-    a = line[seg]
-    b = line[seg + 1]
-    ab = b - a
-    ap = pts[:, None, :] - a
-    denom = np.einsum("nkj,nkj->nk", ab, ab)
-    t = np.where(denom > 0, np.einsum("nkj,nkj->nk", ap, ab) / np.where(denom > 0, denom, 1), 0)
-    t = np.clip(t, 0.0, 1.0)
-    closest = a + t[..., None] * ab
-    d = np.linalg.norm(pts[:, None, :] - closest, axis=2)
-    out: FloatArray = np.asarray(d.min(axis=1), dtype=np.float64)
-    return out
+    _, offset = Polyline(line).locate_many(pts)
+    return np.abs(offset)
 
 
 def cross_track(track: Track, intervals: Sequence[LegInterval]) -> XteAccumulator:
@@ -356,21 +337,22 @@ class LoopCoordinate:
     """
 
     centre_m: Points
-    _tree: cKDTree = field(init=False, repr=False, compare=False)
-    _s: FloatArray = field(init=False, repr=False, compare=False)
+    _line: Polyline = field(init=False, repr=False, compare=False)
     length_m: float = field(init=False)
 
     def __post_init__(self) -> None:
         pts = np.asarray(self.centre_m, dtype=np.float64)
         if pts.ndim != 2 or pts.shape[0] < 3:
             raise InputError(f"a loop needs (N >= 3, 2) points, got shape {pts.shape}")
-        seg = np.linalg.norm(np.diff(np.vstack([pts, pts[:1]]), axis=0), axis=1)
-        object.__setattr__(self, "_tree", cKDTree(pts))
-        object.__setattr__(self, "_s", np.concatenate([[0.0], np.cumsum(seg[:-1])]))
-        object.__setattr__(self, "length_m", float(seg.sum()))
+        line = Polyline(pts, closed=True)
+        object.__setattr__(self, "_line", line)
+        object.__setattr__(self, "length_m", line.length)
 
     def locate(self, xy: Points) -> tuple[FloatArray, FloatArray]:
         """Return the arc coordinate (m) and the distance to the loop (m) of each point.
+
+        The exact foot point on the loop's centre line, as the traffic manager's
+        :meth:`~auranav.planning.traffic_map.TrafficMap.loop_coordinates` finds it.
 
         Parameters
         ----------
@@ -381,8 +363,8 @@ class LoopCoordinate:
         -------
         s_m, distance_m : (N,) float64 arrays
         """
-        d, i = self._tree.query(np.asarray(xy, dtype=np.float64).reshape(-1, 2))
-        return self._s[i], d
+        s, offset = self._line.locate_many(xy)
+        return s, np.abs(offset)
 
 
 @dataclass(frozen=True)

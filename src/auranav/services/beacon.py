@@ -34,6 +34,7 @@ from auranav.services.beacon_messages import (
     WaypointQuery,
 )
 from auranav.services.topology import LegView, TagInfo, Topology
+from auranav.world.leg_kind import LegKind
 
 if TYPE_CHECKING:
     from auranav.bus.services import ServiceServer
@@ -112,7 +113,7 @@ class Beacon:
         leg = legs[index]
         return LegAnswer(
             leg_key=leg.key_text,
-            kind=leg.kind_name,
+            kind=leg.kind.name,
             start_tag=leg.start_tag,
             end_tag=leg.end_tag,
             index=index,
@@ -160,8 +161,8 @@ class Beacon:
             if index == len(legs) - 1:
                 return WaypointAnswer(tag_id, Waypoint.STOP, True, None)
             following = legs[index + 1]
-            event = {"TRANSIT": Waypoint.ASCEND, "DESCEND": Waypoint.DESCEND}.get(
-                following.kind_name, Waypoint.TRANSIT
+            event = {LegKind.TRANSIT: Waypoint.ASCEND, LegKind.DESCEND: Waypoint.DESCEND}.get(
+                following.kind, Waypoint.TRANSIT
             )
             return WaypointAnswer(tag_id, event, True, following.key_text)
         if tag_id == initial_tag and index == 0:

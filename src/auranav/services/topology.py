@@ -11,6 +11,8 @@ from dataclasses import dataclass
 from enum import Enum
 from typing import Protocol
 
+from auranav.world.leg_kind import LegKind
+
 
 class TagRole(Enum):
     """What an RFID tag marks."""
@@ -46,14 +48,14 @@ class TagInfo:
 class LegView(Protocol):
     """A leg of a route: the part between two waypoint tags with one pair of fields.
 
-    ``kind_name`` is one of ``LEAVE`` (station to its gateway), ``TRANSIT`` (along the loop) and
-    ``DESCEND`` (descent fork to the station); ``key_text`` is the stable string form of the leg
-    key under which the field server holds the leg's fields.
+    ``kind`` is :attr:`LegKind.LEAVE` (station to its gateway), :attr:`LegKind.TRANSIT` (along
+    the loop) or :attr:`LegKind.DESCEND` (descent fork to the station); ``key_text`` is the
+    stable string form of the leg key under which the field server holds the leg's fields.
     """
 
     @property
-    def kind_name(self) -> str:
-        """``LEAVE``, ``TRANSIT`` or ``DESCEND``."""
+    def kind(self) -> LegKind:
+        """What the leg does."""
         ...
 
     @property
@@ -91,26 +93,22 @@ class SimpleLeg:
 
     Parameters
     ----------
-    kind_name : str
-        ``LEAVE``, ``TRANSIT`` or ``DESCEND``.
+    kind : LegKind
+        What the leg does.
     start_tag, end_tag : int
         Waypoint tags at the ends.
     key_text : str
         Stable string form of the leg key.
     """
 
-    kind_name: str
+    kind: LegKind
     start_tag: int
     end_tag: int
     key_text: str
 
     def __post_init__(self) -> None:
-        if self.kind_name not in LEG_KIND_NAMES:
-            raise ValueError(f"leg kind must be one of {LEG_KIND_NAMES}, got {self.kind_name!r}")
-
-
-LEG_KIND_NAMES = ("LEAVE", "TRANSIT", "DESCEND")
-"""The leg kinds a route is made of."""
+        if not isinstance(self.kind, LegKind):
+            raise TypeError(f"a leg's kind must be a LegKind, got {self.kind!r}")
 
 
 class TableTopology:

@@ -11,6 +11,7 @@ import math
 import numpy as np
 
 from auranav.errors import InputError
+from auranav.fields import polyline
 from auranav.world.route_graph import RouteGraph, concatenate
 from auranav.world.world import Tag, World
 
@@ -50,9 +51,8 @@ def station_heading_rad(graph: RouteGraph, tag: Tag) -> float:
         points = np.asarray(graph.graph.edges[node, w]["points"])
         here = np.array(tag.position_m)
         # direction from the point nearest the tag to a point 5 cm further on
-        i = int(np.argmin(np.linalg.norm(points - here, axis=1)))
-        seg = np.linalg.norm(np.diff(points[i:], axis=0), axis=1)
-        j = i + int(np.searchsorted(np.cumsum(seg), 0.05)) + 1
+        i = polyline.nearest_vertex(points, here)
+        j = i + int(np.searchsorted(polyline.arclength(points[i:])[1:], 0.05)) + 1
         j = min(j, len(points) - 1)
         if j == i:
             continue
@@ -110,8 +110,7 @@ def loop_placements(
         Fewer than ``count`` poses fit (the message says how many do).
     """
     loop = concatenate(graph.graph, list(graph.loop) + [graph.loop[0]])
-    seg = np.linalg.norm(np.diff(loop, axis=0), axis=1)
-    s = np.concatenate([[0.0], np.cumsum(seg)])
+    s = polyline.arclength(loop)
     length = float(s[-1])
     forks = np.array([graph.node_position(n) for n in graph.forks])
     free = np.ones(len(loop), dtype=bool)

@@ -19,7 +19,6 @@ of the route.
 
 from __future__ import annotations
 
-import enum
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -31,6 +30,7 @@ from auranav.errors import InputError
 from auranav.fields import polyline
 from auranav.types import Points
 from auranav.world.leg_key import LegFieldParams, LegKey
+from auranav.world.leg_kind import LegKind
 from auranav.world.route_graph import FORK_TAG_REACH_M, RouteGraph, State, concatenate
 from auranav.world.world import Tag, resolve_station
 
@@ -43,14 +43,6 @@ POSE_HEADING_COS = 0.5
 """With a heading, traversals within 60 deg of it count (a Y fork's branches share a tangent)."""
 SWITCH_REACH_M = 0.15
 """A leg switch uses the tag at the fork or the nearest one within this distance of it."""
-
-
-class LegKind(enum.Enum):
-    """The plan states of the thesis's AAL plan (6.3)."""
-
-    LEAVE = "leave"
-    TRANSIT = "transit"
-    DESCEND = "descend"
 
 
 @dataclass(frozen=True)
@@ -164,11 +156,6 @@ class Route:
         return float(sum(leg.length_m for leg in self.legs))
 
 
-def cut_polyline(points: Points, start_m: float, end_m: float) -> Points:
-    """Return the part of a polyline between two arclengths (see ``fields.polyline.cut``)."""
-    return polyline.cut(points, start_m, end_m)
-
-
 def leg_polyline(graph: RouteGraph, key: LegKey) -> Points:
     """Rebuild a leg's polyline from its key (what the field server does with a key).
 
@@ -191,7 +178,7 @@ def leg_polyline(graph: RouteGraph, key: LegKey) -> Points:
     for node in key.path:
         if node not in graph.graph:
             raise InputError(f"leg key names node {node!r}, which the route graph lacks")
-    return cut_polyline(concatenate(graph.graph, key.path), key.start_m, key.end_m)
+    return polyline.cut(concatenate(graph.graph, key.path), key.start_m, key.end_m)
 
 
 def _length(graph: RouteGraph, path: Sequence[str]) -> float:
@@ -270,7 +257,7 @@ def _make_leg(
         end_tag,
         passed,
         tuple(nodes),
-        cut_polyline(full, start_m, end_m),
+        polyline.cut(full, start_m, end_m),
         core,
         max(s_start - start_m, 0.0),
         max(end_m - s_end, 0.0),
@@ -308,7 +295,7 @@ def _switch_at(graph: RouteGraph, nodes: Sequence[str], arc: np.ndarray, i: int)
     full = concatenate(graph.graph, nodes)
     lo = max(0.0, float(arc[i]) - window)
     hi = min(float(arc[-1]), float(arc[i]) + window)
-    _, s_local, _ = polyline.project(cut_polyline(full, lo, hi), graph.world.tag(tag_id).position_m)
+    _, s_local, _ = polyline.project(polyline.cut(full, lo, hi), graph.world.tag(tag_id).position_m)
     return lo + s_local
 
 

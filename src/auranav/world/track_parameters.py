@@ -28,8 +28,9 @@ from scipy.spatial import cKDTree
 
 from auranav.fields import polyline
 from auranav.types import Points
+from auranav.world.leg_kind import LegKind
 from auranav.world.route_graph import RouteGraph, concatenate
-from auranav.world.routes import LegKind, RouteParams, route
+from auranav.world.routes import RouteParams, route
 
 AAL_TRANSIT_BAND_M = 0.15
 """The AAL's band half-width on the loop (room to overtake a 0.099 m robot)."""
