@@ -78,12 +78,29 @@ def test_generated_layouts_check_and_route_every_pair() -> None:
         _check_and_route(lay)
 
 
-KNOWN_DEFECTS = {
-    "gen-426": "the transit leg from 102 to 204 overlaps itself and has no tag to split it at",
-}
-"""Generated layouts the world logic still refuses, with the refusal (open defects: the generator
-places no tag where a transit leg would overlap itself). Each is checked to fail exactly so;
-once fixed, its entry must go."""
+KNOWN_DEFECTS: dict[str, str] = {}
+"""Generated layouts the world logic still refuses, with the refusal (open defects). Each is
+checked to fail exactly so; once fixed, its entry must go. Empty: gen-426 (at 4 mm/px) and
+gen-139 (a transit leg's overlaps ran into two edges sharing their far node: a false
+self-overlap) and gen-592 (thin lines: the transit loop found through a side loop's inner arcs)
+are fixed; see the regression test below."""
+
+
+@pytest.mark.parametrize(
+    ("seed", "resolution_m"),
+    [(426, COARSE_M), (139, None), (592, None)],
+)
+def test_issue_11_layouts_once_refused_check_and_route(
+    seed: int, resolution_m: float | None
+) -> None:
+    # 426 and 139: "the transit leg ... overlaps itself and has no tag to split it at" although
+    # the leg's covered part runs over no node twice; 592: "a side track branches again", the
+    # transit loop having been found round a side loop and its two inner arcs
+    layout = generate_layout(seed, resolution_m=resolution_m)
+    graph = build_route_graph(layout.world())
+    on_loop = {n for n in graph.loop}
+    assert all(fork in on_loop for fork in graph.fork_tags)
+    _check_and_route(layout)
 
 
 @pytest.mark.slow

@@ -191,8 +191,13 @@ def _fork_ports(directions: list[np.ndarray], where: tuple[float, float]) -> lis
 def _diverging_arms(directions: list[np.ndarray], ports: list[Port]) -> list[bool]:
     """Flag the arms a through route does not take: the more sharply turning one of a fork.
 
-    When both arms turn away from the stem's line by similar angles (within 10 deg), both are
-    diverging (a symmetric fork has no through route).
+    When both arms turn away from the stem's line by similar angles (within 10 deg, and the
+    straighter one by at least half as much as the other), both are diverging (a symmetric fork
+    has no through route). The second condition keeps thin lines right: the deviations are
+    measured a few line widths from the fork, where an arc of a thin line's fork has turned
+    less than 10 deg from the straight branch (generated layout 592, 13 mm lines, 0.23 m
+    radii: 9.7 deg), and a straight branch that continues the stem is a through route however
+    little the arc beside it has turned.
     """
     k = ports.index("stem")
     back = -directions[k]
@@ -201,7 +206,7 @@ def _diverging_arms(directions: list[np.ndarray], ports: list[Port]) -> list[boo
     a, b = sorted(arms, key=lambda i: dev[i])
     out = [False, False, False]
     out[b] = True
-    out[a] = dev[b] - dev[a] < 10.0
+    out[a] = dev[b] - dev[a] < 10.0 and dev[a] >= 0.5 * dev[b]
     return out
 
 

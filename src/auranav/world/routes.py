@@ -267,8 +267,28 @@ def _make_leg(
 
 
 def _is_simple(graph: RouteGraph, leg: Leg) -> bool:
+    """Whether the leg's centre line runs over no node or edge twice.
+
+    Only the part the leg covers counts (its key's ``start_m`` to ``end_m``): the overlap runs a
+    little into the edges before and after, whose far ends are no part of the leg. On a loop
+    with few nodes the edge run into past the end and the one before the start can share
+    their far node (generated layout 139: a transit leg's path names the node ``t9`` at both
+    ends, 4.4 m and 1.5 m away from the leg) without the leg touching itself.
+    """
     path = leg.key.path
-    return len(set(path)) == len(path)
+    lengths = [
+        float(graph.graph.edges[u, v]["length_m"]) for u, v in zip(path[:-1], path[1:], strict=True)
+    ]
+    at = np.concatenate([[0.0], np.cumsum(lengths)])
+    lo, hi = leg.key.start_m - 1e-6, leg.key.end_m + 1e-6
+    nodes = [n for n, s in zip(path, at, strict=True) if lo <= s <= hi]
+    edges = [
+        (u, v)
+        for (u, v), a, b in zip(zip(path[:-1], path[1:], strict=True), at[:-1], at[1:], strict=True)
+        if b > lo and a < hi
+    ]
+    undirected = {frozenset(e) for e in edges}
+    return len(set(nodes)) == len(nodes) and len(undirected) == len(edges)
 
 
 def _tag_of(graph: RouteGraph, node: str) -> Tag | None:
