@@ -10,7 +10,7 @@ from drawn import TAGS, arc, line, moved, write_world
 from auranav.errors import InputError
 from auranav.world.leg_kind import LegKind
 from auranav.world.route_graph import RouteGraph, build_route_graph
-from auranav.world.routes import Route, route
+from auranav.world.routes import Route, is_simple, route
 from auranav.world.world import World, load_world, make_world
 
 CCW_LOOP_TAGS = [1001, 1002, 2001, 2002, 101, 102, 103, 104, 11, 12, 13, 14, 21, 22, 23, 24]
@@ -73,7 +73,7 @@ def check_route(graph: RouteGraph, r: Route) -> None:
     assert r.legs
     assert r.legs[-1].end_tag == r.goal
     for leg in r.legs:
-        assert len(set(leg.key.path)) == len(leg.key.path)  # a simple path
+        assert is_simple(graph, leg)  # the part the leg covers passes no node twice
         assert len(set(leg.node_path)) == len(leg.node_path)
         assert leg.length_m > 0
         expected_band = 0.15 if leg.kind is LegKind.TRANSIT else 0.06

@@ -266,9 +266,22 @@ def _make_leg(
     )
 
 
-def _is_simple(graph: RouteGraph, leg: Leg) -> bool:
-    """Whether the leg's centre line runs over no node or edge twice.
+def is_simple(graph: RouteGraph, leg: Leg) -> bool:
+    """Return whether the leg's centre line runs over no node or edge twice.
 
+    Parameters
+    ----------
+    graph : RouteGraph
+        The graph the leg was built on.
+    leg : Leg
+        The leg.
+
+    Returns
+    -------
+    bool
+
+    Notes
+    -----
     Only the part the leg covers counts (its key's ``start_m`` to ``end_m``): the overlap runs a
     little into the edges before and after, whose far ends are no part of the leg. On a loop
     with few nodes the edge run into past the end and the one before the start can share
@@ -518,7 +531,7 @@ def _simple_legs(
 ) -> list[Leg]:
     """One leg over ``nodes``, split at the tag nearest its middle while it is not simple."""
     leg = _make_leg(graph, kind, nodes, head_m, tail_m, start_tag, end_tag, params)
-    if _is_simple(graph, leg):
+    if is_simple(graph, leg):
         return [leg]
     inner = [i for i in range(1, len(nodes) - 1) if _tag_of(graph, nodes[i]) is not None]
     if not inner:
