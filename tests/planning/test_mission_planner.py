@@ -182,3 +182,30 @@ def test_cancel_a_running_order_stops_the_robot_and_the_next_starts_from_its_las
     assert planner.status(dropped.order_id).status is OrderStatus.CANCELLED  # never started
     with pytest.raises(InputError, match="unknown order 9"):
         planner.cancel(9)
+
+
+def test_without_a_live_pose_an_order_waits_then_starts_from_the_last_waypoint_known():
+    # a distributed planner locates a robot by its live pose before each order; on a loaded
+    # machine the pose can be late, and the last waypoint known may lie far behind the robot
+    from auranav.planning.mission_planner import LOCATE_WAIT_S
+
+    rig = Rig()
+    planner = planner_for(rig)
+    live: list[int | None] = [None]
+    planner.locate = lambda robot: live[0]
+    first = planner.submit(ROBOT, "Station B")
+    rig.run(1.0)
+    assert planner.status(first.order_id).status is OrderStatus.QUEUED  # waits for a pose
+    live[0] = 6  # the pose comes: it stands at tag 6
+    rig.run(0.3)
+    assert planner.status(first.order_id).status is OrderStatus.RUNNING
+    assert rig.sequencer.plan.start_tag == 6
+    drive_through(rig, 3, 4)
+    assert planner.status(first.order_id).status is OrderStatus.SUCCEEDED
+    live[0] = None  # no pose again: after the wait it starts from where the last order ended
+    second = planner.submit(ROBOT, "Station A")
+    rig.run(LOCATE_WAIT_S - 1.0)
+    assert planner.status(second.order_id).status is OrderStatus.QUEUED
+    rig.run(1.5)
+    assert planner.status(second.order_id).status is OrderStatus.RUNNING
+    assert rig.sequencer.plan.start_tag == 4

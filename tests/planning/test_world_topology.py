@@ -81,4 +81,6 @@ def test_a_start_pose_between_tags_routes_from_where_the_robot_stands():
     beacon = Beacon(topology)  # the beacon answers the same route from the mark
     answer = beacon.waypoint(mark, 1000, None, 101)
     assert answer.reached and answer.next_leg_key == plan.legs[1].key
-    assert topology.add_start_pose(4.0, 3.045, 3.14159) == mark - 1
+    other = topology.add_start_pose(4.0, 3.045, 3.14159)
+    assert other < 0 and other != mark and topology.tags[other].role is TagRole.LINE
+    assert mark not in list(topology.tags)  # the table lists the RFID tags only

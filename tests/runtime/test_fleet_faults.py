@@ -58,6 +58,8 @@ CRUISING_MPS = 0.06
 """A kill comes once the robot drives at least this fast (the default preset cruises at 0.1)."""
 STOP_WITHIN_S = 0.5
 """The issue's bar: a robot whose motor-schema process dies stops within this long."""
+FOLLOW_UP_WATCH_S = 5.0
+"""How long the order after the cancel is watched once the robot drives (bus seconds)."""
 RESUMED_ORDER_WALL_S = 400.0
 """Longest wall time for the order the planner restart interrupted to arrive (real time)."""
 
@@ -188,13 +190,6 @@ def _wait_for_status(
     return False
 
 
-@pytest.mark.skip(
-    reason="open defect (issue 12), seen in a clean-clone run on 2026-12-18: after the cancel "
-    "stopped amiro1 on its leave leg from Assembly 2, the follow-up order planned from its pose "
-    "failed at once with 'left the tolerance band (+-0.060 m)' of leg e1>j2>j4>j7 at (1.445, "
-    "3.459) m, twice (after a re-plan); passed in the previous landing's run: depends on where "
-    "the cancel stops the robot"
-)
 def test_order_cancel_stops_the_robot_and_a_new_order_starts_from_there(
     fleet: Fleet, client: FleetClient
 ) -> None:
@@ -227,6 +222,12 @@ def test_order_cancel_stops_the_robot_and_a_new_order_starts_from_there(
     follow_up = client.submit(ROBOT, "Testing")  # planned from where the robot stopped
     assert _wait_for_status(client, follow_up.order_id, OrderStatus.RUNNING)
     assert watch.moving(timeout_s=MOVING_WITHIN_S), "the robot did not drive again"
+    # on its own first leg: a leg from another pose (the start marks of the planner and of the
+    # robot's sequencer process once disagreed after the planner's restart) fails at once,
+    # 'left the tolerance band'
+    client.executor.run_for(FOLLOW_UP_WATCH_S)
+    report = client.status(follow_up.order_id)
+    assert report.status in (OrderStatus.RUNNING, OrderStatus.SUCCEEDED), report
 
 
 def test_launcher_stops_every_node_on_sigterm(fleet: Fleet) -> None:

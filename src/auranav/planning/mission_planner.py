@@ -47,6 +47,10 @@ if TYPE_CHECKING:
 
 _log = logging.getLogger(__name__)
 
+LOCATE_WAIT_S = 10.0
+"""Bus seconds an order waits for a live pose of its robot (with ``locate``) before it starts
+from the last waypoint known."""
+
 
 def order_leg_keys(
     path_sequencer: PathSequencer, start_tag: int, targets: Iterable[str | int]
@@ -119,6 +123,8 @@ class _Robot:
     location_tag: int | None
     queue: deque[int]
     running: int | None = None
+    unlocated_since_s: float | None = None
+    """Bus time since which ``locate`` found no live pose for the order at the queue's head."""
 
 
 class MissionPlanner:
@@ -147,7 +153,8 @@ class MissionPlanner:
         """``locate(robot)``: where the robot stands now (a station or start-mark tag; None if
         not known), asked before each order starts; a distributed planner locates robots by
         their live poses. None (default): each order starts where the last one left the robot
-        (the last waypoint it passed)."""
+        (the last waypoint it passed). Without a live pose the order waits up to
+        :data:`LOCATE_WAIT_S`, then starts from the last waypoint known."""
 
     # --- robots ---------------------------------------------------------------------------------
 
@@ -438,6 +445,23 @@ class MissionPlanner:
             found = self.locate(report.robot)
             if found is not None:
                 entry.location_tag = found
+                entry.unlocated_since_s = None
+            else:
+                # no live pose (a loaded machine delays them): the last waypoint known may lie
+                # far behind (a cancelled plan in another process reports none), so wait a while
+                now = self.clock.now_s()
+                if entry.unlocated_since_s is None:
+                    entry.unlocated_since_s = now
+                if now - entry.unlocated_since_s < LOCATE_WAIT_S:
+                    entry.queue.appendleft(order_id)
+                    return
+                _log.warning(
+                    "order %d %s: no live pose for %.0f s: starting from the last waypoint known",
+                    order_id,
+                    report.robot,
+                    now - entry.unlocated_since_s,
+                )
+                entry.unlocated_since_s = None
         if entry.location_tag is None:
             self._end(order_id, OrderStatus.FAILED, f"position of {report.robot} is unknown")
             return

@@ -7,18 +7,26 @@ Routes come from :func:`auranav.world.routes.route` and are cached per ``(start,
 line (a re-plan from the last waypoint passed): it is then routed from the tag's position.
 A robot that starts on the line between tags (``--robots N`` beyond the stations) gets a
 *start mark* (:meth:`WorldTopology.add_start_pose`): a negative id no RFID tag carries, routed
-from the robot's pose and heading, so its first leg starts where it stands.
+from the robot's pose and heading, so its first leg starts where it stands. The id encodes the
+pose (:mod:`auranav.planning.start_mark`), so every process with the same world, a restarted one
+too, reads the same pose from it: no table of marks is kept.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections import deque
+from collections.abc import Iterator, Mapping, Sequence
 
 from auranav.errors import InputError
+from auranav.planning.start_mark import decode_start_mark, encode_start_mark, is_start_mark
 from auranav.services.topology import LegView, SimpleLeg, TagInfo, TagRole
 from auranav.world.route_graph import RouteGraph
 from auranav.world.routes import LegKind, RouteParams, route
 from auranav.world.track_parameters import derive_track_parameters
+
+MARK_ROUTES_KEPT = 256
+"""Routes from start marks kept (every re-plan from a pose has a mark of its own; the routes
+between tags are few and all kept)."""
 
 
 class WorldTopology:
@@ -38,7 +46,7 @@ class WorldTopology:
         self.graph = graph
         self.params = params or derive_track_parameters(graph).route_params()
         self._routes: dict[tuple[int, int], tuple[SimpleLeg, ...]] = {}
-        self._poses: dict[int, tuple[float, float, float]] = {}
+        self._mark_routes: deque[tuple[int, int]] = deque()  # routes from marks, oldest first
         forks: dict[int, str] = {}
         for station in graph.world.stations:
             assert station.station is not None
@@ -55,15 +63,15 @@ class WorldTopology:
                 tags[tag.id] = TagInfo(tag.id, TagRole.FORK, forks[tag.id])
             else:
                 tags[tag.id] = TagInfo(tag.id, TagRole.LINE, "")
-        self._tags = tags
+        self._tags = _TagTable(tags)
 
     @property
     def tags(self) -> Mapping[int, TagInfo]:
-        """The tag table by id."""
+        """The tag table by id (iterates over the RFID tags; every start mark is in it too)."""
         return self._tags
 
     def add_start_pose(self, x_m: float, y_m: float, heading_rad: float) -> int:
-        """Register a start pose on the line as a start mark; return its (negative) id.
+        """Return the start mark of a pose on the line: a negative id, alike in every process.
 
         Parameters
         ----------
@@ -76,11 +84,13 @@ class WorldTopology:
         -------
         int
             The mark's id, usable as a start tag of :meth:`legs` (never as a target).
+
+        Raises
+        ------
+        InputError
+            A pose off the world's frame.
         """
-        mark = -1 - len(self._poses)
-        self._poses[mark] = (float(x_m), float(y_m), float(heading_rad))
-        self._tags[mark] = TagInfo(mark, TagRole.LINE, "")
-        return mark
+        return encode_start_mark(self.graph.world.frame, x_m, y_m, heading_rad)
 
     def start_pose(self, mark: int) -> tuple[float, float, float] | None:
         """Return the pose ``(x_m, y_m, heading_rad)`` of start mark ``mark`` (None: no mark).
@@ -93,8 +103,9 @@ class WorldTopology:
         Returns
         -------
         tuple of float or None
+            The centre of the mark's cell (within 1 mm of the pose on the Assembly Line).
         """
-        return self._poses.get(mark)
+        return decode_start_mark(self.graph.world.frame, mark) if is_start_mark(mark) else None
 
     def legs(self, start_tag: int, target_tag: int) -> Sequence[LegView]:
         """Return the legs from tag ``start_tag`` to station ``target_tag`` (() if none).
@@ -112,12 +123,16 @@ class WorldTopology:
         """
         key = (start_tag, target_tag)
         if key not in self._routes:
+            if is_start_mark(start_tag):
+                self._mark_routes.append(key)
+                if len(self._mark_routes) > MARK_ROUTES_KEPT:
+                    self._routes.pop(self._mark_routes.popleft(), None)
             self._routes[key] = self._route(start_tag, target_tag)
         return self._routes[key]
 
     def _route(self, start_tag: int, target_tag: int) -> tuple[SimpleLeg, ...]:
         world = self.graph.world
-        pose = self._poses.get(start_tag)
+        pose = self.start_pose(start_tag)
         try:
             goal = world.tag(target_tag)
             if pose is not None:
@@ -153,3 +168,24 @@ class WorldTopology:
                 SimpleLeg(kind.name, first if i else start_tag, leg.end_tag.id, str(leg.key))
             )
         return tuple(out)
+
+
+class _TagTable(Mapping[int, TagInfo]):
+    """The RFID tags by id, and every start mark (a line tag) looked up by its id."""
+
+    def __init__(self, tags: dict[int, TagInfo]) -> None:
+        self._tags = tags
+
+    def __getitem__(self, tag_id: int) -> TagInfo:
+        info = self._tags.get(tag_id)
+        if info is not None:
+            return info
+        if isinstance(tag_id, int) and is_start_mark(tag_id):
+            return TagInfo(tag_id, TagRole.LINE, "")
+        raise KeyError(tag_id)
+
+    def __iter__(self) -> Iterator[int]:
+        return iter(self._tags)
+
+    def __len__(self) -> int:
+        return len(self._tags)
