@@ -123,11 +123,16 @@ def peer(hub: str, tmp_path: Path) -> Iterator[Callable[[], ManagedProcess]]:
             child.kill()
 
 
+WAIT_S = 30.0
+"""Longest wait for an event from the peer process (each wait ends as soon as its event comes;
+a process starved on a loaded 2-core machine can take seconds)."""
+
+
 def _ready(transport: ZenohTransport, topic: str) -> None:
-    assert transport.wait_for_subscribers(topic, timeout_s=5), f"nobody subscribes {topic}"
+    assert transport.wait_for_subscribers(topic, timeout_s=WAIT_S), f"nobody subscribes {topic}"
 
 
-@pytest.mark.timeout(60)
+@pytest.mark.timeout(180)
 def test_two_processes_exchange_messages(local, peer) -> None:
     transport, bus, executor = local
     peer()
@@ -138,11 +143,11 @@ def test_two_processes_exchange_messages(local, peer) -> None:
     sent = [DriveCommand(0.01 * k, -0.1 * k, float(k)) for k in range(50)]
     for message in sent:
         ping.publish(message)
-    assert executor.run_until_done(lambda: len(received) == len(sent), timeout_s=5)
+    assert executor.run_until_done(lambda: len(received) == len(sent), timeout_s=WAIT_S)
     assert received == sent  # same values, same order, after two trips through the codec
 
 
-@pytest.mark.timeout(60)
+@pytest.mark.timeout(180)
 def test_service_call_across_processes_with_timeout(local, peer) -> None:
     transport, bus, executor = local
     peer()
@@ -166,11 +171,12 @@ def test_service_call_across_processes_with_timeout(local, peer) -> None:
         lost.result()
 
 
-ACCEPT_S = 5.0
-"""How long a goal may wait for the peer process to accept it (bus clock = wall clock here)."""
+ACCEPT_S = 30.0
+"""How long a goal may wait for the peer process to accept it (bus clock = wall clock here; 5 s
+was seen exceeded while four test runs and benchmarks shared the 2 cores)."""
 
 
-@pytest.mark.timeout(60)
+@pytest.mark.timeout(180)
 def test_action_across_processes(local, peer) -> None:
     transport, bus, executor = local
     peer()
@@ -183,7 +189,7 @@ def test_action_across_processes(local, peer) -> None:
         on_feedback=lambda f: feedback.append(f.v_mps),
         accept_timeout_s=ACCEPT_S,
     )
-    assert executor.run_until_done(handle.done, timeout_s=5)
+    assert executor.run_until_done(handle.done, timeout_s=WAIT_S)
     assert handle.status is GoalStatus.SUCCEEDED
     assert handle.result is not None and handle.result.v_mps == 3.0
     assert handle.text == "counted"
@@ -195,14 +201,14 @@ def test_action_across_processes(local, peer) -> None:
     first = client.send_goal(
         DriveCommand(40.0, 0.0, 0.0), accept_timeout_s=ACCEPT_S
     )  # long: preempted by the next
-    assert executor.run_until_done(lambda: first.status is GoalStatus.ACTIVE, timeout_s=5)
+    assert executor.run_until_done(lambda: first.status is GoalStatus.ACTIVE, timeout_s=WAIT_S)
     second = client.send_goal(DriveCommand(1.0, 0.0, 0.0), accept_timeout_s=ACCEPT_S)
-    assert executor.run_until_done(second.done, timeout_s=5)
+    assert executor.run_until_done(second.done, timeout_s=WAIT_S)
     assert first.status is GoalStatus.PREEMPTED
     assert second.status is GoalStatus.SUCCEEDED
 
 
-@pytest.mark.timeout(60)
+@pytest.mark.timeout(180)
 def test_garbage_and_wrong_types_are_dropped_and_logged(local, peer, hub, caplog) -> None:
     transport, bus, executor = local
     child = peer()
@@ -229,14 +235,14 @@ def test_garbage_and_wrong_types_are_dropped_and_logged(local, peer, hub, caplog
         raw.put("t/pong", encode_frame(codec, odometry))  # wrong type, no attachment
         with caplog.at_level(logging.WARNING, logger="auranav.bus.zenoh_transport"):
             publisher.put(encode_frame(codec, DriveCommand(0.3, 0.0, 2.0)))  # still served?
-            assert executor.run_until_done(lambda: len(received) == 1, timeout_s=5)
+            assert executor.run_until_done(lambda: len(received) == 1, timeout_s=WAIT_S)
             executor.run_for(0.1)
     finally:
         raw.close()
     assert received == [DriveCommand(0.3, 0.0, 2.0)], child.output
     assert child.alive()
     for index in range(len(bad)):
-        line = child.wait_for_line(f"dropped a message on /t/ping from raw{index}: ", 5)
+        line = child.wait_for_line(f"dropped a message on /t/ping from raw{index}: ", WAIT_S)
         assert line.startswith("WARNING auranav.bus.zenoh_transport")
     drops = [line for line in child.output if "dropped a message" in line]
     assert len(drops) == len(bad)  # one line per bad message
@@ -252,14 +258,14 @@ def test_garbage_and_wrong_types_are_dropped_and_logged(local, peer, hub, caplog
     assert transport.dropped_count == 2
 
 
-@pytest.mark.timeout(60)
+@pytest.mark.timeout(180)
 def test_liveliness_lost_on_kill_9_seen_within_half_a_second(local, peer) -> None:
     transport, bus, executor = local
     events: list[tuple[float, AliveEvent]] = []
     watch = transport.watch_alive(lambda e: events.append((time.monotonic(), e)), robot="t")
     child = peer()
     component = ComponentId("t", "child")
-    assert executor.run_until_done(lambda: component in watch.alive, timeout_s=5)
+    assert executor.run_until_done(lambda: component in watch.alive, timeout_s=WAIT_S)
     assert component in transport.alive_now(robot="t")
     killed_at = time.monotonic()
     child.kill()
@@ -270,10 +276,10 @@ def test_liveliness_lost_on_kill_9_seen_within_half_a_second(local, peer) -> Non
     assert component not in transport.alive_now(robot="t")
     # and it comes back with a new process
     peer()
-    assert executor.run_until_done(lambda: component in watch.alive, timeout_s=5)
+    assert executor.run_until_done(lambda: component in watch.alive, timeout_s=WAIT_S)
 
 
-@pytest.mark.timeout(60)
+@pytest.mark.timeout(180)
 def test_child_stops_cleanly_on_sigterm(local, peer) -> None:
     child = peer()
     assert child.stop(grace_s=5) == 0

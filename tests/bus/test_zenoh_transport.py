@@ -130,8 +130,12 @@ def test_closed_transport_refuses_use(codec: Codec) -> None:
 def test_settings_validation_and_errors(tmp_path: Path) -> None:
     with pytest.raises(InputError, match="tcp/HOST:PORT"):
         ZenohSettings(hub="localhost:7447")
-    with pytest.raises(InputError, match="role must be hub or member"):
+    with pytest.raises(InputError, match="ZenohSettings.role must be one of 'hub' or 'member'"):
         ZenohSettings(role="boss")  # type: ignore[arg-type]
+    with pytest.raises(InputError, match="ZenohSettings.lease_s must be a number, got True"):
+        ZenohSettings(lease_s=True)
+    with pytest.raises(InputError, match=r"ZenohSettings.connect\[0\] must be a string, got 7"):
+        ZenohSettings(connect=(7,))  # type: ignore[arg-type]
     with pytest.raises(InputError, match="lease_s"):
         ZenohSettings(lease_s=0.0)
     with pytest.raises(InputError, match="does not exist"):

@@ -25,7 +25,7 @@ import json
 import os
 import socket
 from collections.abc import Mapping
-from dataclasses import dataclass, field, replace
+from dataclasses import field, replace
 from pathlib import Path
 from typing import Literal
 
@@ -39,6 +39,7 @@ from auranav.bus.zenoh_security import (
     is_loopback_endpoint,
 )
 from auranav.errors import InputError
+from auranav.validation import Number, Text, config_model
 
 DEFAULT_HUB_ENDPOINT = "tcp/127.0.0.1:7477"
 """The rendezvous endpoint of a single-machine fleet."""
@@ -59,7 +60,7 @@ Role = Literal["hub", "member"]
 """``hub``: a zenoh router listening on the hub endpoint; ``member``: a client of it."""
 
 
-@dataclass(frozen=True)
+@config_model
 class ZenohSettings:
     """Where a process listens and whom it connects to.
 
@@ -82,19 +83,17 @@ class ZenohSettings:
         A member's login to a guarded hub.
     """
 
-    hub: str = DEFAULT_HUB_ENDPOINT
+    hub: Text = DEFAULT_HUB_ENDPOINT
     role: Role = "member"
-    connect: tuple[str, ...] = field(default=())
+    connect: tuple[Text, ...] = field(default=())
     config_file: Path | None = None
-    lease_s: float = DEFAULT_LEASE_S
+    lease_s: Number = DEFAULT_LEASE_S
     security: HubSecurity | None = None
     login: MemberLogin | None = None
 
     def __post_init__(self) -> None:
         for endpoint in (self.hub, *self.connect):
             _check_endpoint(endpoint)
-        if self.role not in ("hub", "member"):
-            raise InputError(f"zenoh role must be hub or member, got {self.role!r}")
         if not 0.1 <= self.lease_s <= 60.0:
             raise InputError(f"zenoh lease_s must be in [0.1, 60] s, got {self.lease_s!r}")
         if self.role == "hub" and self.config_file is None:

@@ -1,37 +1,16 @@
-"""Typed, validated settings of the planning layer (plan sequencer, mission planner, traffic)."""
+"""Typed, validated settings of the planning layer (plan sequencer, mission planner, traffic).
+
+Both are :func:`~auranav.validation.config_model` models, as every other configuration:
+construction and ``dataclasses.replace`` validate (a boolean is not a number).
+"""
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, fields
-
 from auranav.errors import InputError
+from auranav.validation import Count, PositiveFloat, config_model
 
 
-def _check_positive(owner: object, *, counts: tuple[str, ...] = ()) -> None:
-    """Raise :class:`InputError` naming the first field that is not a finite number > 0.
-
-    Fields named in ``counts`` are integers >= 0 instead.
-    """
-    for item in fields(owner):  # type: ignore[arg-type]
-        value = getattr(owner, item.name)
-        if item.name in counts:
-            if not isinstance(value, int) or isinstance(value, bool) or value < 0:
-                raise InputError(
-                    f"{type(owner).__name__}.{item.name} must be an integer >= 0, got {value!r}"
-                )
-            continue
-        if (
-            not isinstance(value, int | float)
-            or isinstance(value, bool)
-            or not (math.isfinite(value) and value > 0)
-        ):
-            raise InputError(
-                f"{type(owner).__name__}.{item.name} must be a positive number, got {value!r}"
-            )
-
-
-@dataclass(frozen=True)
+@config_model
 class PlanningConfig:
     """Settings of one robot's plan sequencer and of the mission planner.
 
@@ -64,24 +43,21 @@ class PlanningConfig:
         Timeout of one call of the traffic service, in seconds.
     """
 
-    tick_rate_hz: float = 10.0
-    stall_window_s: float = 6.0
-    stall_distance_m: float = 0.02
-    escape_s: float = 2.0
-    escape_speed_mps: float = 0.05
-    escape_period_s: float = 0.5
-    escapes_per_leg: int = 1
-    replan_budget: int = 1
-    pose_max_age_s: float = 1.0
-    time_limit_s: float = 300.0
-    accept_timeout_s: float = 1.0
-    traffic_timeout_s: float = 0.5
-
-    def __post_init__(self) -> None:
-        _check_positive(self, counts=("escapes_per_leg", "replan_budget"))
+    tick_rate_hz: PositiveFloat = 10.0
+    stall_window_s: PositiveFloat = 6.0
+    stall_distance_m: PositiveFloat = 0.02
+    escape_s: PositiveFloat = 2.0
+    escape_speed_mps: PositiveFloat = 0.05
+    escape_period_s: PositiveFloat = 0.5
+    escapes_per_leg: Count = 1
+    replan_budget: Count = 1
+    pose_max_age_s: PositiveFloat = 1.0
+    time_limit_s: PositiveFloat = 300.0
+    accept_timeout_s: PositiveFloat = 1.0
+    traffic_timeout_s: PositiveFloat = 0.5
 
 
-@dataclass(frozen=True)
+@config_model
 class TrafficConfig:
     """Settings of the fleet's traffic manager.
 
@@ -139,30 +115,29 @@ class TrafficConfig:
         Period of the wait-for graph check (cycles are detected and resolved), seconds.
     """
 
-    merge_window_m: float = 0.6
-    merge_ahead_m: float = 0.15
-    merge_approach_m: float = 0.35
-    on_loop_m: float = 0.08
-    fork_clearance_m: float = 0.7
-    parking_spacing_m: float = 0.3
-    spur_region_margin_m: float = 0.08
-    near_loop_m: float = 0.2
-    nominal_speed_mps: float = 0.1
-    body_diameter_m: float = 0.099
-    lane_width_m: float = 0.11
-    follow_lookahead_m: float = 0.6
-    headway_m: float = 0.26
-    pass_after_still_s: float = 3.0
-    pass_after_slow_s: float = 3.0
-    slow_fraction: float = 0.7
-    pass_clear_behind_m: float = 0.5
-    pass_reentry_m: float = 0.3
-    passing_offset_m: float = 0.04
-    advice_rate_hz: float = 10.0
-    wait_for_check_s: float = 1.0
+    merge_window_m: PositiveFloat = 0.6
+    merge_ahead_m: PositiveFloat = 0.15
+    merge_approach_m: PositiveFloat = 0.35
+    on_loop_m: PositiveFloat = 0.08
+    fork_clearance_m: PositiveFloat = 0.7
+    parking_spacing_m: PositiveFloat = 0.3
+    spur_region_margin_m: PositiveFloat = 0.08
+    near_loop_m: PositiveFloat = 0.2
+    nominal_speed_mps: PositiveFloat = 0.1
+    body_diameter_m: PositiveFloat = 0.099
+    lane_width_m: PositiveFloat = 0.11
+    follow_lookahead_m: PositiveFloat = 0.6
+    headway_m: PositiveFloat = 0.26
+    pass_after_still_s: PositiveFloat = 3.0
+    pass_after_slow_s: PositiveFloat = 3.0
+    slow_fraction: PositiveFloat = 0.7
+    pass_clear_behind_m: PositiveFloat = 0.5
+    pass_reentry_m: PositiveFloat = 0.3
+    passing_offset_m: PositiveFloat = 0.04
+    advice_rate_hz: PositiveFloat = 10.0
+    wait_for_check_s: PositiveFloat = 1.0
 
     def __post_init__(self) -> None:
-        _check_positive(self)
         if self.slow_fraction >= 1:
             raise InputError(
                 f"TrafficConfig.slow_fraction must be in (0, 1), got {self.slow_fraction}"
