@@ -34,13 +34,11 @@ from __future__ import annotations
 
 import logging
 import os
-import signal
 import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from functools import partial
-from types import FrameType
 from typing import Any
 
 from auranav.errors import InputError
@@ -48,6 +46,7 @@ from auranav.ros.debian_ros import module
 from auranav.ros.mapping import RosMapping, TimeMap
 from auranav.ros.ros_modules import load_ros_modules
 from auranav.ros.schema_actions import ACCEPT_TIMEOUT_S
+from auranav.runtime.stop_signals import stopped_by_signals
 
 DEFAULT_MASTER_URI = "http://127.0.0.1:11311"
 """The ROS master auranav talks to unless ``$ROS_MASTER_URI`` says otherwise."""
@@ -154,27 +153,6 @@ def ros_environment() -> None:
     os.environ.setdefault("ROS_MASTER_URI", DEFAULT_MASTER_URI)
     if not os.environ.get("ROS_HOSTNAME"):
         os.environ.setdefault("ROS_IP", LOOPBACK)
-
-
-class StopFlag:
-    """Set by SIGTERM/SIGINT (installed by :meth:`install`, restored by :meth:`restore`)."""
-
-    def __init__(self) -> None:
-        self.event = threading.Event()
-        self._previous: dict[int, Any] = {}
-
-    def install(self) -> None:
-        """Catch SIGTERM and SIGINT."""
-        for signum in (signal.SIGTERM, signal.SIGINT):
-            self._previous[signum] = signal.signal(signum, self._on_signal)
-
-    def _on_signal(self, signum: int, frame: FrameType | None) -> None:
-        self.event.set()
-
-    def restore(self) -> None:
-        """Put the previous handlers back."""
-        for signum, handler in self._previous.items():
-            signal.signal(signum, handler)
 
 
 def init_ros_node(use_sim_time: bool) -> tuple[Any, Any]:
@@ -404,57 +382,56 @@ def run_bridge(
         host = fleet_host(spec, scenario)
     else:
         host = robot_stack_host(scenario, robots)
-    stop = StopFlag()
-    stop.install()
+    stop = threading.Event()  # set by SIGTERM or SIGINT
     try:
-        rospy, actionlib = init_ros_node(use_sim_time=spec.mode == "sim")
-        mapping = RosMapping(ros, TimeMap(0.0))
-        bridge: SimBridge | RobotBridge
-        if spec.mode == "sim":
-            bridge = SimBridge(
-                host.bus,
-                robots,
-                mapping,
-                rospy,
-                actionlib,
-                accept_timeout_s=host.accept_timeout_s,
-            )
-            bridge.publish_clock()
-        else:
-            bridge = RobotBridge(
-                host.bus,
-                robots,
-                mapping,
-                rospy,
-                tags=scenario.world.tags,
-                rfid=spec.rfid,
-                pose_source=spec.pose_source,
-            )
-        bridge.add_to(host.executor)
-        if spec.attach:
-            from auranav.bus.zenoh_liveliness import FLEET, ComponentId
+        with stopped_by_signals(stop.set):
+            rospy, actionlib = init_ros_node(use_sim_time=spec.mode == "sim")
+            mapping = RosMapping(ros, TimeMap(0.0))
+            bridge: SimBridge | RobotBridge
+            if spec.mode == "sim":
+                bridge = SimBridge(
+                    host.bus,
+                    robots,
+                    mapping,
+                    rospy,
+                    actionlib,
+                    accept_timeout_s=host.accept_timeout_s,
+                )
+                bridge.publish_clock()
+            else:
+                bridge = RobotBridge(
+                    host.bus,
+                    robots,
+                    mapping,
+                    rospy,
+                    tags=scenario.world.tags,
+                    rfid=spec.rfid,
+                    pose_source=spec.pose_source,
+                )
+            bridge.add_to(host.executor)
+            if spec.attach:
+                from auranav.bus.zenoh_liveliness import FLEET, ComponentId
 
-            host.bus.transport.declare_alive(ComponentId(FLEET, BRIDGE_NODE))
-        (ready or _print_ready)()
-        _log.info(
-            "ROS bridge (%s): %s, %s, master %s",
-            spec.mode,
-            ", ".join(robots),
-            host.where,
-            os.environ["ROS_MASTER_URI"],
-        )
-        if isinstance(bridge, RobotBridge):
+                host.bus.transport.declare_alive(ComponentId(FLEET, BRIDGE_NODE))
+            (ready or _print_ready)()
             _log.info(
-                "pose from %s, %s",
-                spec.pose_source,
-                "RFID from the robots" if spec.rfid else "tag reads from the map pose",
+                "ROS bridge (%s): %s, %s, master %s",
+                spec.mode,
+                ", ".join(robots),
+                host.where,
+                os.environ["ROS_MASTER_URI"],
             )
-        host.spin(stop.event)
-        if isinstance(bridge, RobotBridge):
-            bridge.stop_robots()
-        bridge.close()
-        rospy.signal_shutdown("auranav bridge stopped")
+            if isinstance(bridge, RobotBridge):
+                _log.info(
+                    "pose from %s, %s",
+                    spec.pose_source,
+                    "RFID from the robots" if spec.rfid else "tag reads from the map pose",
+                )
+            host.spin(stop)
+            if isinstance(bridge, RobotBridge):
+                bridge.stop_robots()
+            bridge.close()
+            rospy.signal_shutdown("auranav bridge stopped")
     finally:
-        stop.restore()
         host.close()
     return 0
