@@ -121,6 +121,16 @@ def _report(
     print("  memory (simulated min: MiB):", end="")
     for t, mb in monitor.memory_mb:
         print(f" {t / 60:.0f}: {mb:.0f}", end="")
+    print("\n  leg-field cache (simulated min: legs resident / MiB):", end="")
+    for sample in monitor.leg_cache:
+        print(f" {sample.time_s / 60:.0f}: {sample.legs}/{sample.mb:.0f}", end="")
+    if monitor.leg_cache:
+        last = monitor.leg_cache[-1]
+        print(
+            f"\n  legs read or computed {last.loads}, evicted {last.evictions} "
+            f"(bound {run.fields.max_bytes / 2**20:.0f} MiB besides the legs in use)",
+            end="",
+        )
     print(
         f"\n  memory after warm-up ({warm_s:.0f} s) {warm_mb:.0f} MiB, at the end {end_mb:.0f} MiB"
     )

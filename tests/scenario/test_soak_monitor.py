@@ -29,6 +29,17 @@ class FakeClock:
         return self.t
 
 
+class FakeCache:
+    """What SoakMonitor reads of a leg-field cache."""
+
+    nbytes = 3 * 2**20
+    loads = 5
+    evictions = 2
+
+    def __len__(self) -> int:
+        return 2
+
+
 @dataclass
 class FakeRun:
     """What SoakMonitor reads of a FleetRun, settable by the test."""
@@ -41,6 +52,7 @@ class FakeRun:
 
     def __post_init__(self) -> None:
         self.rig = SimpleNamespace(clock=self.clock, driver=SimpleNamespace(events=self.events))
+        self.fields = FakeCache()
         self.sequencers: dict[str, Any] = {
             "amiro1": SimpleNamespace(busy=True, leg=SimpleNamespace(key=self.key))
         }
@@ -70,6 +82,9 @@ def test_a_robot_on_its_line_is_no_violation() -> None:
         _tick(run, monitor, float(t))
     assert monitor.violations == [] and monitor.excursions == 0 and monitor.checks == 5
     assert monitor.memory_mb and monitor.memory_mb[0][1] > 1.0
+    assert [(c.time_s, c.legs, c.mb, c.loads, c.evictions) for c in monitor.leg_cache] == [
+        (0.0, 2, 3.0, 5, 2)
+    ]  # sampled with the memory (once a minute)
 
 
 def test_an_excursion_without_a_failure_is_a_violation() -> None:

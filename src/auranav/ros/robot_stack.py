@@ -34,7 +34,7 @@ from auranav.planning.traffic_map import traffic_map_from_graph
 from auranav.planning.world_topology import WorldTopology
 from auranav.schemas.controller import SchemaController
 from auranav.services.beacon import Beacon, serve_beacon
-from auranav.services.field_server import FieldServer, LegFields
+from auranav.services.field_server import FieldServer
 from auranav.world.leg_fields import LegFieldCache
 from auranav.world.route_graph import build_route_graph
 
@@ -63,18 +63,7 @@ class RobotStack:
         world = scenario.world
         self.graph = build_route_graph(world)
         self.topology = WorldTopology(self.graph)
-        cache = LegFieldCache(self.graph)
-        served: dict[str, LegFields] = {}
-
-        def leg_fields(key_text: str) -> LegFields:
-            found = served.get(key_text)
-            if found is None:
-                fields = cache.get(key_text)
-                found = LegFields(fields.along, fields.toward, fields.key.band_m)
-                served[key_text] = found
-            return found
-
-        self.field_server = FieldServer(leg_fields)
+        self.field_server = FieldServer.of_cache(LegFieldCache(self.graph))
         serve_beacon(self.bus, Beacon(self.topology))
         self.path_sequencer = PathSequencer(self.topology)
         config = PlanningConfig(time_limit_s=scenario.time_limit_s)

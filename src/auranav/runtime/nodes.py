@@ -78,7 +78,7 @@ from auranav.schemas.config import PerceptionConfig
 from auranav.schemas.controller import SchemaController
 from auranav.schemas.ids import SchemaId
 from auranav.services.beacon import Beacon, serve_beacon
-from auranav.services.field_server import FieldServer, LegFields
+from auranav.services.field_server import FieldServer
 from auranav.sim.driver import SimDriver
 from auranav.sim.simulator import AmiroSim
 from auranav.world.leg_fields import LegFieldCache
@@ -362,18 +362,7 @@ class SchemaSubset(SchemaController):
 
 
 def _field_server(scenario: Scenario) -> FieldServer:
-    cache = LegFieldCache(build_route_graph(scenario.world))
-    served: dict[str, LegFields] = {}
-
-    def leg_fields(key_text: str) -> LegFields:
-        found = served.get(key_text)
-        if found is None:
-            fields = cache.get(key_text)
-            found = LegFields(fields.along, fields.toward, fields.key.band_m)
-            served[key_text] = found
-        return found
-
-    return FieldServer(leg_fields)
+    return FieldServer.of_cache(LegFieldCache(build_route_graph(scenario.world)))
 
 
 def _controller(host: NodeHost, scenario: Scenario, robot: str, schemas: tuple[str, ...]) -> None:

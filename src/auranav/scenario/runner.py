@@ -1,7 +1,7 @@
 """Run a scenario end to end: the whole AuRA stack on the simulator, measured.
 
 One in-process bus on a SimClock, one executor, in tick order: the simulator and its bus
-driver (100 Hz), a beacon and a field server (leg fields computed once per key), per robot a
+driver (100 Hz), a beacon and a field server (leg fields from a bounded cache), per robot a
 schema controller (the five motor schemas at their preset rates) and a plan sequencer
 (10 Hz), the mission planner (10 Hz) holding every order, and the fleet's traffic manager
 (``/traffic/permit``: one robot per two-way spur, merges yield to transit traffic). A robot that
@@ -55,7 +55,7 @@ from auranav.scenario.spec import Scenario, nominal_speed_mps
 from auranav.scenario.summary import OrderRecord, RunSummary
 from auranav.schemas.controller import SchemaController
 from auranav.services.beacon import Beacon, serve_beacon
-from auranav.services.field_server import FieldServer, LegFields
+from auranav.services.field_server import FieldServer
 from auranav.sim.robot_spec import RobotSpec
 from auranav.sim.tracking_log import TrackingLog
 from auranav.types import Points
@@ -144,9 +144,8 @@ class FleetRun:
         track = derive_track_parameters(self.graph)  # bands, overlaps, traffic distances
         self.topology = WorldTopology(self.graph, track.route_params())
         self.fields = fields if fields is not None else LegFieldCache(self.graph)
-        self._served: dict[str, LegFields] = {}
         self._polylines: dict[str, Points] = {}
-        self.field_server = FieldServer(self._leg_fields)
+        self.field_server = FieldServer.of_cache(self.fields)
         serve_beacon(bus, Beacon(self.topology))
         self.path_sequencer = PathSequencer(self.topology)
         config = planning or PlanningConfig(time_limit_s=scenario.time_limit_s)
@@ -162,17 +161,18 @@ class FleetRun:
         serve_traffic(bus, self.traffic)
         self.mission = MissionPlanner(self.path_sequencer, bus.clock, config)
         self._starts = {robot.name: self._start_location(robot) for robot in scenario.robots}
-        # Load the legs the orders will drive before the clock starts (re-plans and parking
-        # moves may still load others while running).
-        self.fields.preload(
-            key
+        # Load the legs the orders will drive before the clock starts and hold them for the
+        # run, so the cache's bound never evicts them (re-plans and parking moves may still
+        # load others while running: those stay resident while driven, then within the bound).
+        self._order_legs = [
+            self.fields.get(key)
             for robot in scenario.robots
             for key in order_leg_keys(
                 self.path_sequencer,
                 self._starts[robot.name],
                 [order.to for order in scenario.orders if order.robot == robot.name],
             )
-        )
+        ]
         rng = np.random.default_rng(scenario.seed + 1)
         self.controllers: dict[str, SchemaController] = {}
         self.sequencers: dict[str, PlanSequencer] = {}
@@ -219,15 +219,6 @@ class FleetRun:
         self.parking.add_to(executor)
 
     # --- wiring helpers -------------------------------------------------------------------------
-
-    def _leg_fields(self, key_text: str) -> LegFields:
-        """Serve a key from the world's leg-field cache (one object per key)."""
-        found = self._served.get(key_text)
-        if found is None:
-            fields = self.fields.get(key_text)
-            found = LegFields(fields.along, fields.toward, fields.key.band_m)
-            self._served[key_text] = found
-        return found
 
     def polyline(self, key_text: str) -> Points:
         """Return the centre line of a leg by its key text (overlaps included).

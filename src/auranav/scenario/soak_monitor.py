@@ -13,7 +13,8 @@ records a :class:`Violation` whenever one of these stops holding:
 
 It also samples the process's resident memory (``/proc/self/statm``) every
 ``memory_period_s`` simulated seconds, so a caller can compare the memory after a warm-up with
-the memory at the end.
+the memory at the end, and beside it the run's leg-field cache (legs resident, their MiB, legs
+read or computed and evicted so far: the cache is bounded, so a long run's legs must level off).
 """
 
 from __future__ import annotations
@@ -68,6 +69,31 @@ class Violation:
     detail: str
 
 
+@dataclass(frozen=True)
+class LegCacheSample:
+    """The run's leg-field cache at one memory sample.
+
+    Parameters
+    ----------
+    time_s : float
+        Simulated time, seconds.
+    legs : int
+        Legs resident (recent or in use).
+    mb : float
+        Their fields' memory, MiB.
+    loads : int
+        Legs read from disk or computed so far.
+    evictions : int
+        Legs evicted from the recent ones so far.
+    """
+
+    time_s: float
+    legs: int
+    mb: float
+    loads: int
+    evictions: int
+
+
 @dataclass
 class _Excursion:
     since_s: float
@@ -96,6 +122,8 @@ class SoakMonitor:
     violations: list[Violation] = field(default_factory=list)
     memory_mb: list[tuple[float, float]] = field(default_factory=list)
     """``(simulated time, resident MiB)`` samples."""
+    leg_cache: list[LegCacheSample] = field(default_factory=list)
+    """The run's leg-field cache at each memory sample."""
     checks: int = 0
     """Invariant checks done (one per simulated second)."""
     excursions: int = 0
@@ -118,6 +146,10 @@ class SoakMonitor:
         self._check_bands(now)
         if now >= self._next_memory_s:
             self.memory_mb.append((now, resident_mb()))
+            cache = self.run.fields
+            self.leg_cache.append(
+                LegCacheSample(now, len(cache), cache.nbytes / 2**20, cache.loads, cache.evictions)
+            )
             self._next_memory_s = now + self.memory_period_s
 
     def _violate(self, now: float, kind: str, robot: str, detail: str) -> None:

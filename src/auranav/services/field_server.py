@@ -5,17 +5,23 @@ what its fields are (band, size) as a bus message (:class:`FieldAnswer`); the ar
 are handed out by :meth:`FieldServer.fields` to schemas in the same process (the cache is
 shared), or by a cache the other process opens itself. An unknown key is an error
 (:class:`UnknownLegKey`), never a zero field.
+
+:meth:`FieldServer.of_cache` serves a :class:`~auranav.world.leg_fields.LegFieldCache`: the
+fields it hands out keep their leg in use in the cache for as long as a schema holds them, so
+the cache's bound never evicts a leg being driven, and two schemas on one leg share one object.
 """
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import ClassVar, Protocol
 
 from auranav.bus.messages import Message
 from auranav.errors import InputError
 from auranav.fields.vector_field import VectorField
+from auranav.world import leg_fields as world_leg_fields
 
 
 @dataclass(frozen=True)
@@ -35,6 +41,42 @@ class LegFields:
     along: VectorField
     toward: VectorField
     band_m: float
+
+
+@dataclass(frozen=True)
+class CachedLegFields(LegFields):
+    """The fields of one leg as served from a leg-field cache, holding the cache's entry.
+
+    While this object is referenced, its leg is in use in the cache it came from (never
+    evicted, served again as the same object).
+
+    Parameters
+    ----------
+    along, toward, band_m
+        As :class:`LegFields`.
+    cached : auranav.world.leg_fields.LegFields
+        The cache's entry (its key and the very same two fields).
+    """
+
+    cached: world_leg_fields.LegFields = field(compare=False, repr=False)
+
+
+class _CacheView:
+    """Serve a leg-field cache by key text, one object per leg in use."""
+
+    def __init__(self, cache: world_leg_fields.LegFieldCache) -> None:
+        self.cache = cache
+        self._served: weakref.WeakValueDictionary[str, CachedLegFields] = (
+            weakref.WeakValueDictionary()
+        )
+
+    def __call__(self, leg_key: str) -> LegFields:
+        cached = self.cache.get(leg_key)
+        found = self._served.get(leg_key)
+        if found is None or found.cached is not cached:
+            found = CachedLegFields(cached.along, cached.toward, cached.key.band_m, cached)
+            self._served[leg_key] = found
+        return found
 
 
 class FieldSource(Protocol):
@@ -96,8 +138,30 @@ class FieldServer:
     def __init__(self, cache: Mapping[str, LegFields] | Callable[[str], LegFields]) -> None:
         self._cache = cache
 
+    @classmethod
+    def of_cache(cls, cache: world_leg_fields.LegFieldCache) -> FieldServer:
+        """Return a server of a leg-field cache's legs by key text.
+
+        The fields handed out are :class:`CachedLegFields`: a leg stays resident in the cache
+        (in use) while any holder keeps them; the cache's bound applies to the rest.
+
+        Parameters
+        ----------
+        cache : LegFieldCache
+            The world's cache (keys of another world are unknown keys).
+
+        Returns
+        -------
+        FieldServer
+        """
+        return cls(_CacheView(cache))
+
     def _known(self) -> int:
-        return len(self._cache) if isinstance(self._cache, Mapping) else -1
+        if isinstance(self._cache, Mapping):
+            return len(self._cache)
+        if isinstance(self._cache, _CacheView):
+            return len(self._cache.cache)
+        return -1
 
     def fields(self, leg_key: str) -> LegFields:
         """Return the fields of ``leg_key``.

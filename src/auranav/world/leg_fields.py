@@ -8,6 +8,13 @@ about 3x faster than from a zlib-compressed file, for about 3 MB per AAL leg on 
 holds the key's string, checked on load; writes are atomic; an unreadable or mismatched file is
 recomputed with a warning; older compressed files still load).
 The cache folder is ``$AURANAV_CACHE/legs``, else ``~/.cache/auranav/legs``.
+
+Memory is bounded: the cache keeps the most recently used legs up to ``max_bytes``
+(:data:`DEFAULT_MAX_BYTES`) and, beyond that, every leg still in use (held by a schema, a run,
+anyone outside the cache), which it keeps serving as that very object; a leg neither recent nor
+in use is evicted and, asked for again, read back from disk (or computed anew) with identical
+arrays. A long run whose re-plans and parking moves each make a leg of their own (a route from a
+pose) so holds no more than its robots' legs plus the recent ones.
 """
 
 from __future__ import annotations
@@ -16,7 +23,9 @@ import math
 import os
 import tempfile
 import warnings
+import weakref
 import zipfile
+from collections import OrderedDict
 from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
@@ -255,8 +264,21 @@ def _compressed(path: Path) -> bool:
         return False
 
 
+DEFAULT_MAX_BYTES = 64 * 2**20
+"""Bytes of recently used legs a :class:`LegFieldCache` keeps besides the legs in use (64 MiB:
+about 23 legs of the Assembly Line, whose 20 station-to-station legs take about 55 MB)."""
+
+
 class LegFieldCache:
     """Leg fields by key: memory first, then the disk cache, else computed (and stored).
+
+    Resident are the most recently used legs, up to ``max_bytes`` in all, and every leg in use:
+    one this cache handed out that is still referenced elsewhere. A leg in use is never
+    evicted (:meth:`get` returns that same object, with no disk read); a leg neither recent nor
+    in use is dropped, and asked for again it is read back from disk (or computed anew without
+    a disk cache), with identical arrays. Memory held for legs is therefore at most
+    ``max_bytes`` plus the legs in use (the newest leg stays resident even if it alone exceeds
+    ``max_bytes``).
 
     Parameters
     ----------
@@ -265,27 +287,68 @@ class LegFieldCache:
     directory : Path or None
         Disk cache folder; None keeps the fields in memory only. Default
         :func:`default_cache_dir`.
+    max_bytes : int
+        Bytes of recently used legs kept resident besides the legs in use, >= 0
+        (default :data:`DEFAULT_MAX_BYTES`).
     """
 
-    def __init__(self, graph: RouteGraph, directory: Path | None | str = "default") -> None:
+    def __init__(
+        self,
+        graph: RouteGraph,
+        directory: Path | None | str = "default",
+        *,
+        max_bytes: int = DEFAULT_MAX_BYTES,
+    ) -> None:
+        if isinstance(max_bytes, bool) or not isinstance(max_bytes, int) or max_bytes < 0:
+            raise InputError(
+                f"max_bytes of a leg-field cache must be an integer >= 0, got {max_bytes!r}"
+            )
         self.graph = graph
         if directory == "default":
             self.directory: Path | None = default_cache_dir()
         else:
             self.directory = Path(directory) if directory is not None else None
-        self._memory: dict[str, LegFields] = {}
+        self.max_bytes = max_bytes
+        self._recent: OrderedDict[str, LegFields] = OrderedDict()
+        """Strong references to the recently used legs, least recent first."""
+        self._recent_bytes = 0
+        self._resident: weakref.WeakValueDictionary[str, LegFields] = weakref.WeakValueDictionary()
+        """Every leg recent or in use (a leg only held elsewhere drops out when let go)."""
+        self.loads = 0
+        """Legs read from disk or computed so far (a resident leg served costs none)."""
+        self.evictions = 0
+        """Legs dropped from the recent ones so far (still resident if in use)."""
 
     def __len__(self) -> int:
-        return len(self._memory)
+        return len(self._resident)
+
+    def __contains__(self, leg: object) -> bool:
+        if not isinstance(leg, Leg | LegKey | str):
+            return False
+        return str(self._key_of(leg)) in self._resident
 
     @property
     def nbytes(self) -> int:
-        """Memory held by every resident leg's fields, in bytes."""
-        return sum(f.nbytes for f in self._memory.values())
+        """Memory held by every resident leg's fields (recent or in use), in bytes."""
+        return sum(f.nbytes for f in list(self._resident.values()))
+
+    @property
+    def recent_nbytes(self) -> int:
+        """Memory held by the recently used legs, in bytes.
+
+        At most :attr:`max_bytes` whenever more than one leg is recent.
+        """
+        return self._recent_bytes
 
     def path_of(self, key: LegKey) -> Path | None:
         """Return the disk file of a key (None without a disk cache)."""
         return self.directory / f"{key.digest}.npz" if self.directory is not None else None
+
+    @staticmethod
+    def _key_of(leg: Leg | LegKey | str) -> LegKey:
+        return (
+            leg.key if isinstance(leg, Leg) else LegKey.parse(leg) if isinstance(leg, str) else leg
+        )
 
     def get(self, leg: Leg | LegKey | str) -> LegFields:
         """Return the fields of a leg, its key, or the key's string form.
@@ -298,40 +361,59 @@ class LegFieldCache:
         Returns
         -------
         LegFields
+            The resident object if the leg is recent or in use, else read from disk or
+            computed (then made the most recent leg; older ones not in use may be evicted).
         """
-        key = (
-            leg.key if isinstance(leg, Leg) else LegKey.parse(leg) if isinstance(leg, str) else leg
-        )
+        key = self._key_of(leg)
         if key.world_hash != self.graph.world.content_hash:
             raise InputError(
                 f"leg key is for world {key.world_hash[:12]}, the cache serves "
                 f"{self.graph.world.name} ({self.graph.world.content_hash[:12]})"
             )
         text = str(key)
-        found = self._memory.get(text)
-        if found is not None:
-            return found
+        found = self._resident.get(text)
+        if found is None:
+            found = self._load(key)
+            self._resident[text] = found
+        self._touch(text, found)
+        return found
+
+    def _load(self, key: LegKey) -> LegFields:
+        """Read a leg from the disk cache, else compute (and store) it."""
+        self.loads += 1
         path = self.path_of(key)
         if path is not None and path.is_file():
             try:
                 found = load_leg_fields(path, key)
             except InputError as error:
-                warnings.warn(f"recomputing leg fields: {error}", RuntimeWarning, stacklevel=2)
+                warnings.warn(f"recomputing leg fields: {error}", RuntimeWarning, stacklevel=3)
             else:
                 if _compressed(path):
                     save_leg_fields(found, path)  # a file of the older format: store it anew
-        if found is None:
-            found = compute_leg_fields(self.graph, key)
-            if path is not None:
-                save_leg_fields(found, path)
-        self._memory[text] = found
+                return found
+        found = compute_leg_fields(self.graph, key)
+        if path is not None:
+            save_leg_fields(found, path)
         return found
+
+    def _touch(self, text: str, fields: LegFields) -> None:
+        """Make a leg the most recent one, then evict the least recent ones over the bound."""
+        if text in self._recent:
+            self._recent.move_to_end(text)
+        else:
+            self._recent[text] = fields
+            self._recent_bytes += fields.nbytes
+        while self._recent_bytes > self.max_bytes and len(self._recent) > 1:
+            _, oldest = self._recent.popitem(last=False)
+            self._recent_bytes -= oldest.nbytes
+            self.evictions += 1  # gone from memory unless in use (then still resident)
 
     def preload(self, legs: Iterable[Leg | LegKey | str]) -> int:
         """Make the fields of some legs resident now (as :meth:`get` would, ahead of time).
 
         A run calls this before its clock starts, so no leg is read from disk (or computed)
-        while it is timed.
+        while it is timed. Only the recent legs within :attr:`max_bytes` stay resident unless
+        the caller holds them: keep what :meth:`get` returns to keep more.
 
         Parameters
         ----------
@@ -341,9 +423,9 @@ class LegFieldCache:
         Returns
         -------
         int
-            How many legs were not resident before.
+            How many legs were not resident before (read from disk or computed).
         """
-        before = len(self._memory)
+        before = self.loads
         for leg in legs:
             self.get(leg)
-        return len(self._memory) - before
+        return self.loads - before
