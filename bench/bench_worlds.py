@@ -9,17 +9,19 @@ Rows (targets of issue 11):
 2. ``auranav world check`` time of a fresh process on ``--timed`` (10) layouts rendered to PNG
    maps of at least 1000x1000 px, as a ratio to a fresh process that reads the same PNG and
    computes one exact Euclidean distance transform of it (scipy); median and worst. Target
-   <= 3.
+   <= 3. Each of the two is timed ``--repeat`` (3) times, alternating, and the fastest run
+   counts (the machine is shared: the slowest runs measure the other jobs, not the check).
 3. (``--full``) the fleet on ``--fleet`` (20) layouts: 3 robots, a round of orders each (every
    other station), the whole stack: every order succeeds, no collision, worst mean cross-track
    error <= 3 mm (noise-free tracking log; controllers on fused odometry + 3 mm fixes).
 
-Usage: ``python bench/bench_worlds.py [--count N] [--timed N] [--full [--fleet N]]``.
+Usage: ``python bench/bench_worlds.py [--count N] [--timed N] [--repeat N] [--full [--fleet N]]``.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import statistics
 import subprocess
 import sys
@@ -115,6 +117,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--count", type=int, default=200, help="layouts checked and routed")
     parser.add_argument("--timed", type=int, default=10, help="layouts timed against an EDT")
+    parser.add_argument("--repeat", type=int, default=3, help="timings per process (fastest)")
     parser.add_argument("--full", action="store_true", help="also run the fleet row")
     parser.add_argument("--fleet", type=int, default=20, help="layouts of the fleet row")
     parser.add_argument("--seed", type=int, default=0, help="first generator seed")
@@ -140,8 +143,12 @@ def main(argv: list[str] | None = None) -> int:
             world_file = _write_png_world(layout, folder, 1000)
             png = folder / f"{layout.name}.png"
             shape = np.asarray(Image.open(png)).shape
-            check = _wall([sys.executable, "-m", "auranav.cli", "world", "check", str(world_file)])
-            edt = _wall([sys.executable, "-c", EDT_SCRIPT, str(png)])
+            check_cmd = [sys.executable, "-m", "auranav.cli", "world", "check", str(world_file)]
+            edt_cmd = [sys.executable, "-c", EDT_SCRIPT, str(png)]
+            check, edt = math.inf, math.inf
+            for _ in range(max(args.repeat, 1)):
+                check = min(check, _wall(check_cmd))
+                edt = min(edt, _wall(edt_cmd))
             ratios.append(check / edt)
             print(
                 f"  {layout.name}: {shape[1]}x{shape[0]} px, world check {check:.2f} s, "
