@@ -86,7 +86,7 @@ def fit_fork(
     theta = math.atan2(-stem_dir[1], -stem_dir[0])
     params = np.array([t[0], t[1], theta, 0.0, 0.0, 0.0])
     for _ in range(3):
-        s_t = float(stem_arc[int(np.argmin(np.linalg.norm(stem - params[:2], axis=1)))])
+        s_t = float(stem_arc[polyline.nearest_vertex(stem, params[:2])])
         lo, hi = s_t + 0.5 * w, min(s_t + 6 * w, stem_len - 2 * w)
         if hi - lo < 1.5 * w:
             return None

@@ -119,13 +119,11 @@ class LineNetwork:
 
 def _smooth(pts: NDArray[np.float64], sigma_px: float, closed: bool) -> NDArray[np.float64]:
     """Resample to 1 px spacing and smooth with a Gaussian along the curve; ends stay put."""
-    arc = polyline.arclength(pts)
-    total = float(arc[-1])
+    total = polyline.length(pts)
     if total == 0:
         return pts[:1].copy()
     n = max(2, int(math.ceil(total)) + 1)
-    s = np.linspace(0.0, total, n)
-    res = np.column_stack([np.interp(s, arc, pts[:, 0]), np.interp(s, arc, pts[:, 1])])
+    res = polyline.resample(pts, n)
     if closed:
         body = res[:-1]
         out = np.column_stack(

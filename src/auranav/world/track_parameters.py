@@ -123,9 +123,7 @@ def _resample(points: Points, closed: bool) -> tuple[Points, np.ndarray]:
     s = np.linspace(0.0, total, n)
     if closed:
         s = s[:-1]
-    arc = polyline.arclength(points)
-    pts = np.column_stack([np.interp(s, arc, points[:, 0]), np.interp(s, arc, points[:, 1])])
-    return pts, s
+    return polyline.points_at(points, s), s
 
 
 def _self_clearance(points: Points, closed: bool, reach_m: float) -> float:
