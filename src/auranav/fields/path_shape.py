@@ -34,6 +34,7 @@ from scipy import ndimage as ndi
 from auranav.errors import InputError
 from auranav.fields import polyline
 from auranav.fields.grid_frame import GridFrame
+from auranav.fields.polyline import SegmentTable
 from auranav.fields.thinning import NEIGHBOUR_COUNT, NEIGHBOUR_RUNS, codes_at, zhang_suen
 from auranav.types import BoolGrid
 
@@ -375,142 +376,6 @@ _CHUNK = 65536
 """Pixels projected per batch (the arrays of a batch stay in the processor's cache)."""
 
 
-@dataclass(frozen=True)
-class _Segments:
-    """The centre polyline of a window as segment arrays (local pixel coordinates)."""
-
-    closed: bool
-    start_r: NDArray[np.float64]
-    start_c: NDArray[np.float64]
-    step_r: NDArray[np.float64]
-    step_c: NDArray[np.float64]
-    inv_length2: NDArray[np.float64]
-    turn: NDArray[np.float64]
-    """Signed turn from segment i to segment i + 1, in radians (row/col axes)."""
-
-    @property
-    def count(self) -> int:
-        return int(self.start_r.size)
-
-    @property
-    def last(self) -> int:
-        """Index of the last segment (an open path has one segment fewer than points)."""
-        return self.count - 1 if self.closed else self.count - 2
-
-    def wrap(self, i: NDArray[np.intp]) -> NDArray[np.intp]:
-        """Move indices at most one lap out back into range (round a loop; clamp if open)."""
-        if not self.closed:
-            return np.asarray(np.clip(i, 0, self.last))
-        n = self.count
-        return np.asarray(np.where(i < 0, i + n, np.where(i >= n, i - n, i)))
-
-    def foot(
-        self, qr: NDArray[np.float64], qc: NDArray[np.float64], i: NDArray[np.intp]
-    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
-        """Squared distance from queries to segments ``i``, foot parameter, past an end."""
-        dr = self.step_r[i]
-        dc = self.step_c[i]
-        ur = qr - self.start_r[i]
-        uc = qc - self.start_c[i]
-        t = ur * dr
-        scratch = uc * dc
-        t += scratch
-        t *= self.inv_length2[i]
-        if self.closed:
-            past = np.zeros(t.shape, dtype=bool)
-        else:
-            past = ((i == 0) & (t < 0.0)) | ((i == self.last) & (t > 1.0))
-        np.clip(t, 0.0, 1.0, out=t)
-        np.multiply(t, dr, out=dr)
-        ur -= dr
-        np.multiply(t, dc, out=dc)
-        uc -= dc
-        ur *= ur
-        uc *= uc
-        ur += uc
-        return ur, t, past
-
-
-def _newton_step(
-    segments: _Segments, qr: NDArray[np.float64], qc: NDArray[np.float64], seg: NDArray[np.intp]
-) -> NDArray[np.intp]:
-    """One Newton step of each query's foot along the polyline, in whole segments.
-
-    The step is the projection parameter on the current segment divided by ``1 - k h`` (``k``
-    the curvature, ``h`` the signed offset along the normal; without it the step falls short
-    on the inside of a bend), rounded down and capped at 32 segments.
-    """
-    i = seg
-    ur = qr - segments.start_r[i]
-    uc = qc - segments.start_c[i]
-    dr = segments.step_r[i]
-    dc = segments.step_c[i]
-    inv = segments.inv_length2[i]
-    t = (ur * dr + uc * dc) * inv
-    # k h = turn * ((q - a) x d) / |d|^2, the turn from segment i to i + 1 in radians; past
-    # the centre of curvature (1 - k h <= 0.1) the plain parameter is used.
-    slope = 1.0 - (uc * dr - ur * dc) * inv * segments.turn[i]
-    slope = np.where(slope > 0.1, slope, 1.0)
-    step = np.clip(np.floor(t / slope), -32, 32).astype(np.intp)
-    return segments.wrap(seg + step)
-
-
-def _descend(
-    segments: _Segments, qr: NDArray[np.float64], qc: NDArray[np.float64], start: NDArray[np.intp]
-) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_], NDArray[np.intp]]:
-    """Local minimum of the distance over the segments, searched both ways from ``start``.
-
-    A pattern search per direction (the step doubles after a success and halves after a
-    failure, down to one segment), then plain one-segment steps for the pixels that jumped, so
-    the result is never beaten by a neighbouring segment. Far from a slightly wavy centre line
-    the distance is nearly flat along it and the minimum can lie dozens of segments away.
-
-    Returns the squared distance, the foot parameter on the segment, whether the foot is past
-    an open path's end, and the segment.
-    """
-    best_d2, best_t, beyond = segments.foot(qr, qc, start)
-    best_seg = start.copy()
-    jumped = np.zeros(start.size, dtype=bool)
-    for direction, max_step in ((-1, 64), (1, 64), (-1, 1), (1, 1)):
-        size = np.ones(start.size, dtype=np.intp)
-        current = best_seg.copy()
-        if max_step == 1:
-            active = np.flatnonzero(jumped)
-        else:
-            # First step of everyone on whole arrays (no gathers of the queries).
-            i = segments.wrap(current + direction)
-            d2, t, past = segments.foot(qr, qc, i)
-            better = d2 < best_d2 - 1e-12
-            won = np.flatnonzero(better)
-            best_d2[won] = d2[won]
-            best_t[won] = t[won]
-            beyond[won] = past[won]
-            best_seg[won] = i[won]
-            current[won] = i[won]
-            size[won] = 2
-            active = won
-        for _ in range(4 * segments.count):
-            if active.size == 0:
-                break
-            step = size[active]
-            i = segments.wrap(current[active] + direction * step)
-            d2, t, past = segments.foot(qr[active], qc[active], i)
-            better = d2 < best_d2[active] - 1e-12
-            won = active[better]
-            best_d2[won] = d2[better]
-            best_t[won] = t[better]
-            beyond[won] = past[better]
-            best_seg[won] = i[better]
-            current[won] = i[better]
-            if max_step > 1:
-                jumped[won] |= step[better] > 1
-                size[won] = np.minimum(step[better] * 2, max_step)
-            lost = active[~better]
-            size[lost] //= 2
-            active = np.concatenate([won, lost[size[lost] > 0]])
-    return best_d2, best_t, beyond, best_seg
-
-
 def project_to_centre_line(
     shape: PathShape, window: tuple[int, int, int, int], max_distance_px: float
 ) -> CentreProjection:
@@ -581,19 +446,7 @@ def project_rim(
     p = shape.centre_px - np.array([r0, c0], dtype=np.float64)
     n = p.shape[0]
     closed = shape.closed
-    d = (np.roll(p, -1, axis=0) if closed else np.vstack([p[1:], p[-1:]])) - p
-    inv_length2 = 1.0 / np.maximum((d**2).sum(axis=1), 1e-12)
-    d_next = np.roll(d, -1, axis=0) if closed else np.vstack([d[1:], d[-1:]])
-    turn = np.arctan2(d[:, 0] * d_next[:, 1] - d[:, 1] * d_next[:, 0], (d * d_next).sum(axis=1))
-    segments = _Segments(
-        closed,
-        np.ascontiguousarray(p[:, 0]),
-        np.ascontiguousarray(p[:, 1]),
-        np.ascontiguousarray(d[:, 0]),
-        np.ascontiguousarray(d[:, 1]),
-        inv_length2,
-        turn,
-    )
+    segments = SegmentTable.of(p, closed=closed)
 
     pr = np.rint(p[:, 0]).astype(np.intp)
     pc = np.rint(p[:, 1]).astype(np.intp)
@@ -632,9 +485,9 @@ def project_rim(
     best_seg = np.empty(flat.size, dtype=np.intp)
     for begin in range(0, flat.size, _CHUNK):
         part = slice(begin, begin + _CHUNK)
-        start = _newton_step(segments, qr[part], qc[part], seg[part])
-        best_d2[part], best_t[part], beyond[part], best_seg[part] = _descend(
-            segments, qr[part], qc[part], start
+        start = segments.newton_step(qr[part], qc[part], seg[part])
+        best_d2[part], best_t[part], beyond[part], best_seg[part] = segments.descend(
+            qr[part], qc[part], start
         )
 
     # Medial axis: 4-neighbours whose segments are far apart along the curve offer theirs to
@@ -664,8 +517,8 @@ def project_rim(
     for _ in range(h + w):
         if k.size == 0:
             break
-        start = _newton_step(segments, qr[k], qc[k], best_seg[src])
-        d2, t, past, sg = _descend(segments, qr[k], qc[k], start)
+        start = segments.newton_step(qr[k], qc[k], best_seg[src])
+        d2, t, past, sg = segments.descend(qr[k], qc[k], start)
         better = d2 < best_d2[k] - 1e-12
         k, d2, t, past, sg = k[better], d2[better], t[better], past[better], sg[better]
         # A pixel offered several better segments keeps the best one.
@@ -695,8 +548,13 @@ def project_rim(
 
     keep = np.flatnonzero(best_d2 <= max_distance_px**2)
     # Per segment: start (window -> image), step, unit tangent.
+    d = np.column_stack([segments.step_r, segments.step_c])
     table = np.column_stack(
-        [p + np.array([r0, c0], dtype=np.float64), d, d * np.sqrt(inv_length2)[:, None]]
+        [
+            p + np.array([r0, c0], dtype=np.float64),
+            d,
+            d * np.sqrt(segments.inv_length2)[:, None],
+        ]
     )
     foot = np.empty((keep.size, 2))
     tangent = np.empty((keep.size, 2))

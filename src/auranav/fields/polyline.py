@@ -13,6 +13,7 @@ one prepared for many nearest-point queries (open, or closed with a wrapping arc
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -477,3 +478,225 @@ class Polyline:
 def _every(rows: int, segments: int) -> NDArray[np.intp]:
     """Every segment index as the candidates of each of ``rows`` points."""
     return np.broadcast_to(np.arange(segments), (rows, segments))
+
+
+@dataclass(frozen=True)
+class SegmentTable:
+    """A polyline as contiguous per-segment arrays, for projecting millions of points at once.
+
+    The field-scale projection (:func:`auranav.fields.path_shape.project_rim`) seeds every
+    pixel with a segment from a distance transform and moves it to the nearest segment with
+    :meth:`newton_step` and :meth:`descend`; coordinates are (row, col) pixels of a window, kept
+    as separate planes so the arithmetic runs in place.
+
+    Parameters
+    ----------
+    closed : bool
+        A loop (the last segment joins the last point to the first).
+    start_r, start_c : (N,) float64 arrays
+        Start point of every segment.
+    step_r, step_c : (N,) float64 arrays
+        End minus start of every segment (an open polyline's last one repeats the one before).
+    inv_length2 : (N,) float64 array
+        1 / squared segment length.
+    turn : (N,) float64 array
+        Signed turn from segment i to segment i + 1, in radians (row/col axes).
+    """
+
+    closed: bool
+    start_r: NDArray[np.float64]
+    start_c: NDArray[np.float64]
+    step_r: NDArray[np.float64]
+    step_c: NDArray[np.float64]
+    inv_length2: NDArray[np.float64]
+    turn: NDArray[np.float64]
+
+    @classmethod
+    def of(cls, points: Points, *, closed: bool) -> SegmentTable:
+        """Return the table of a polyline.
+
+        Parameters
+        ----------
+        points : (N, 2) float64 array
+            The polyline's points (a loop's first not repeated at the end).
+        closed : bool
+            A loop.
+
+        Returns
+        -------
+        SegmentTable
+        """
+        p = points
+        d = (np.roll(p, -1, axis=0) if closed else np.vstack([p[1:], p[-1:]])) - p
+        inv_length2 = 1.0 / np.maximum((d**2).sum(axis=1), 1e-12)
+        d_next = np.roll(d, -1, axis=0) if closed else np.vstack([d[1:], d[-1:]])
+        turn = np.arctan2(d[:, 0] * d_next[:, 1] - d[:, 1] * d_next[:, 0], (d * d_next).sum(axis=1))
+        return cls(
+            closed,
+            np.ascontiguousarray(p[:, 0]),
+            np.ascontiguousarray(p[:, 1]),
+            np.ascontiguousarray(d[:, 0]),
+            np.ascontiguousarray(d[:, 1]),
+            inv_length2,
+            turn,
+        )
+
+    @property
+    def count(self) -> int:
+        """Number of points (and of table rows)."""
+        return int(self.start_r.size)
+
+    @property
+    def last(self) -> int:
+        """Index of the last segment (an open path has one segment fewer than points)."""
+        return self.count - 1 if self.closed else self.count - 2
+
+    def wrap(self, i: NDArray[np.intp]) -> NDArray[np.intp]:
+        """Move indices at most one lap out back into range (round a loop; clamp if open)."""
+        if not self.closed:
+            return np.asarray(np.clip(i, 0, self.last))
+        n = self.count
+        return np.asarray(np.where(i < 0, i + n, np.where(i >= n, i - n, i)))
+
+    def foot(
+        self, qr: NDArray[np.float64], qc: NDArray[np.float64], i: NDArray[np.intp]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
+        """Return the squared distance from queries to segments ``i``, foot parameter, past an end.
+
+        Parameters
+        ----------
+        qr, qc : (M,) float64 arrays
+            The query points (row, col).
+        i : (M,) int array
+            One segment per query.
+
+        Returns
+        -------
+        d2, t : (M,) float64 arrays
+            Squared distance to the foot point and its parameter on the segment (0 to 1).
+        past : (M,) bool array
+            The foot lies past an open polyline's end.
+        """
+        dr = self.step_r[i]
+        dc = self.step_c[i]
+        ur = qr - self.start_r[i]
+        uc = qc - self.start_c[i]
+        t = ur * dr
+        scratch = uc * dc
+        t += scratch
+        t *= self.inv_length2[i]
+        if self.closed:
+            past = np.zeros(t.shape, dtype=bool)
+        else:
+            past = ((i == 0) & (t < 0.0)) | ((i == self.last) & (t > 1.0))
+        np.clip(t, 0.0, 1.0, out=t)
+        np.multiply(t, dr, out=dr)
+        ur -= dr
+        np.multiply(t, dc, out=dc)
+        uc -= dc
+        ur *= ur
+        uc *= uc
+        ur += uc
+        return ur, t, past
+
+    def newton_step(
+        self, qr: NDArray[np.float64], qc: NDArray[np.float64], seg: NDArray[np.intp]
+    ) -> NDArray[np.intp]:
+        """Return the segment one Newton step of each query's foot along the polyline reaches.
+
+        The step is the projection parameter on the current segment divided by ``1 - k h`` (``k``
+        the curvature, ``h`` the signed offset along the normal; without it the step falls short
+        on the inside of a bend), rounded down and capped at 32 self.
+
+        Parameters
+        ----------
+        qr, qc : (M,) float64 arrays
+            The query points (row, col).
+        seg : (M,) int array
+            The current segment of each.
+
+        Returns
+        -------
+        (M,) int array
+        """
+        i = seg
+        ur = qr - self.start_r[i]
+        uc = qc - self.start_c[i]
+        dr = self.step_r[i]
+        dc = self.step_c[i]
+        inv = self.inv_length2[i]
+        t = (ur * dr + uc * dc) * inv
+        # k h = turn * ((q - a) x d) / |d|^2, the turn from segment i to i + 1 in radians; past
+        # the centre of curvature (1 - k h <= 0.1) the plain parameter is used.
+        slope = 1.0 - (uc * dr - ur * dc) * inv * self.turn[i]
+        slope = np.where(slope > 0.1, slope, 1.0)
+        step = np.clip(np.floor(t / slope), -32, 32).astype(np.intp)
+        return self.wrap(seg + step)
+
+    def descend(
+        self, qr: NDArray[np.float64], qc: NDArray[np.float64], start: NDArray[np.intp]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_], NDArray[np.intp]]:
+        """Return the local minimum of the distance over the segments, searched from ``start``.
+
+        A pattern search per direction (the step doubles after a success and halves after a
+        failure, down to one segment), then plain one-segment steps for the pixels that jumped, so
+        the result is never beaten by a neighbouring segment. Far from a slightly wavy centre line
+        the distance is nearly flat along it and the minimum can lie dozens of segments away.
+
+        Parameters
+        ----------
+        qr, qc : (M,) float64 arrays
+            The query points (row, col).
+        start : (M,) int array
+            The segment each search starts from.
+
+        Returns
+        -------
+        d2, t : (M,) float64 arrays
+            Squared distance and foot parameter on the segment found.
+        past : (M,) bool array
+            The foot lies past an open polyline's end.
+        seg : (M,) int array
+            The segment found.
+        """
+        best_d2, best_t, beyond = self.foot(qr, qc, start)
+        best_seg = start.copy()
+        jumped = np.zeros(start.size, dtype=bool)
+        for direction, max_step in ((-1, 64), (1, 64), (-1, 1), (1, 1)):
+            size = np.ones(start.size, dtype=np.intp)
+            current = best_seg.copy()
+            if max_step == 1:
+                active = np.flatnonzero(jumped)
+            else:
+                # First step of everyone on whole arrays (no gathers of the queries).
+                i = self.wrap(current + direction)
+                d2, t, past = self.foot(qr, qc, i)
+                better = d2 < best_d2 - 1e-12
+                won = np.flatnonzero(better)
+                best_d2[won] = d2[won]
+                best_t[won] = t[won]
+                beyond[won] = past[won]
+                best_seg[won] = i[won]
+                current[won] = i[won]
+                size[won] = 2
+                active = won
+            for _ in range(4 * self.count):
+                if active.size == 0:
+                    break
+                step = size[active]
+                i = self.wrap(current[active] + direction * step)
+                d2, t, past = self.foot(qr[active], qc[active], i)
+                better = d2 < best_d2[active] - 1e-12
+                won = active[better]
+                best_d2[won] = d2[better]
+                best_t[won] = t[better]
+                beyond[won] = past[better]
+                best_seg[won] = i[better]
+                current[won] = i[better]
+                if max_step > 1:
+                    jumped[won] |= step[better] > 1
+                    size[won] = np.minimum(step[better] * 2, max_step)
+                lost = active[~better]
+                size[lost] //= 2
+                active = np.concatenate([won, lost[size[lost] > 0]])
+        return best_d2, best_t, beyond, best_seg
