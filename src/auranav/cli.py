@@ -37,8 +37,16 @@ class _Parser(argparse.ArgumentParser):
     """An argument parser whose usage errors exit 2 with one line, as argparse's do."""
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """Return the parser of every subcommand.
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """Return the parser of every subcommand, or of one.
+
+    Parameters
+    ----------
+    command : str, optional
+        Register only this subcommand's module (its imports are the only ones paid: ``world
+        check`` does not load the simulator, the web view or the ROS bridge); every one when
+        omitted or unknown (``auranav --help`` lists them all, a mistyped one is told the
+        choices).
 
     Returns
     -------
@@ -52,9 +60,20 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"auranav {__version__}")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     subparsers.required = True
-    for name in COMMAND_MODULES:
+    chosen = [name for name in COMMAND_MODULES if name.rsplit(".", 1)[1] == command]
+    for name in chosen or COMMAND_MODULES:
         importlib.import_module(name).register(subparsers)
     return parser
+
+
+def _command_of(argv: Sequence[str]) -> str | None:
+    """Return the subcommand named in ``argv`` (its first word that is no option), if any."""
+    for word in argv:
+        if not word.startswith("-"):
+            return word
+        if word in ("-h", "--help", "--version"):
+            return None
+    return None
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -71,8 +90,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         0 on success, 1 when the work failed, 2 for a usage error.
     """
     watch_parent()
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    words = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser(_command_of(words))
+    args = parser.parse_args(words)
     try:
         code: int = args.handler(args)
     except UsageError as error:
