@@ -208,3 +208,34 @@ def test_a_robot_coming_up_to_the_loop_at_full_speed_is_followed_not_passed_as_s
     assert motions["amiro3"].slow_s >= TrafficConfig().pass_after_slow_s
     advice = manager.advice()["amiro1"]
     assert advice.leader == "amiro2" and not advice.may_pass, advice
+
+
+def _brute_force_loop_coordinates(aal_map, point):
+    """Every segment of the loop, nearest first by index (the obvious reference)."""
+    import numpy as np
+
+    loop = aal_map.loop_m
+    seg = np.roll(loop, -1, axis=0) - loop
+    length = np.hypot(seg[:, 0], seg[:, 1])
+    s0 = np.concatenate([[0.0], np.cumsum(length)[:-1]])
+    p = np.asarray(point, dtype=np.float64)
+    rel = p - loop
+    t = np.clip((rel * seg).sum(axis=1) / np.maximum(length**2, 1e-18), 0.0, 1.0)
+    dist = np.hypot(*(p - (loop + t[:, None] * seg)).T)
+    i = int(np.argmin(dist))
+    side = seg[i, 0] * rel[i, 1] - seg[i, 1] * rel[i, 0]
+    return float(s0[i] + t[i] * length[i]), float(dist[i]) if side >= 0 else -float(dist[i])
+
+
+def test_issue_13_loop_coordinates_equal_the_search_over_every_segment(aal_map):
+    import numpy as np
+
+    rng = np.random.default_rng(13)
+    loop = aal_map.loop_m
+    points = [tuple(q) for q in rng.uniform([0.0, 1.0], [5.0, 4.0], (300, 2))]
+    points += [tuple(loop[i]) for i in rng.integers(0, len(loop), 50)]  # on vertices: ties
+    near = loop[rng.integers(0, len(loop), 300)] + 0.004 * rng.standard_normal((300, 2))
+    points += [tuple(q) for q in near]
+    points += [tuple(loop[0]), tuple(loop[-1]), tuple(0.5 * (loop[0] + loop[-1]))]  # the seam
+    for point in points:
+        assert aal_map.loop_coordinates(point) == _brute_force_loop_coordinates(aal_map, point)

@@ -23,6 +23,8 @@ from auranav.types import Points
 if TYPE_CHECKING:
     from auranav.world.route_graph import RouteGraph
 
+LOOP_BLOCK = 32
+"""Consecutive loop vertices per bounding circle of :meth:`TrafficMap.loop_coordinates`."""
 POSITION_MEMO_SIZE = 4096
 """Points whose loop position a :class:`TrafficMap` remembers (then it starts afresh)."""
 
@@ -140,6 +142,18 @@ class TrafficMap:
         self._s0 = np.concatenate([[0.0], np.cumsum(self._seg_len)[:-1]])
         self._seg_len_sq = np.maximum(self._seg_len**2, 1e-18)
         self.length_m = float(self._seg_len.sum())
+        self._reach_m = float(self._seg_len.max()) + 1e-9
+        """A segment within distance d of a point has both ends within d + this (+ rounding)."""
+        # bounding circles of blocks of consecutive vertices, to skip far parts of the loop
+        count = len(loop)
+        starts = np.arange(0, count, LOOP_BLOCK)
+        self._block_starts = starts.tolist()
+        self._block_centre = (
+            np.add.reduceat(loop, starts, axis=0) / np.diff(np.append(starts, count))[:, None]
+        )
+        block_of = np.repeat(np.arange(len(starts)), np.diff(np.append(starts, count)))
+        spread = np.hypot(*(loop - self._block_centre[block_of]).T)
+        self._block_radius = np.maximum.reduceat(spread, starts) + 1e-9
         self._positions: dict[tuple[float, float], tuple[float, float]] = {}
         """Memo of :meth:`loop_position` (a robot's position is asked about until it moves)."""
         self.tags_m = dict(tags_m)
@@ -184,14 +198,32 @@ class TrafficMap:
         if found is not None:
             return found
         p = np.asarray(key, dtype=np.float64)
-        rel = p - self.loop_m
-        t = np.clip(np.einsum("ij,ij->i", rel, self._seg) / self._seg_len_sq, 0.0, 1.0)
-        nearest = self.loop_m + t[:, None] * self._seg
+        # candidates: the segments with an end within (nearest vertex + longest segment) of p
+        # hold every segment at the least distance; the same arithmetic per segment as over
+        # all of them, in index order, so the first least one is the same segment
+        centre = self._block_centre
+        gap = np.hypot(centre[:, 0] - key[0], centre[:, 1] - key[1])
+        radius = self._block_radius
+        bound_m = float((gap + radius).min()) + self._reach_m  # >= every vertex of a block
+        blocks = np.flatnonzero(gap - radius <= bound_m).tolist()
+        count = len(self.loop_m)
+        starts = self._block_starts
+        chosen: set[int] = set()
+        for b in blocks:
+            end = starts[b + 1] if b + 1 < len(starts) else count
+            chosen.update(range(starts[b] - 1, end))  # and the segment ending at its first vertex
+        rows = np.array(sorted(i % count for i in chosen), dtype=np.intp)
+        seg = self._seg[rows]
+        rel = p - self.loop_m[rows]
+        along = (rel[:, 0] * seg[:, 0] + rel[:, 1] * seg[:, 1]) / self._seg_len_sq[rows]
+        t = np.minimum(np.maximum(along, 0.0), 1.0)
+        nearest = self.loop_m[rows] + t[:, None] * seg
         dist = np.hypot(*(p - nearest).T)
-        i = int(np.argmin(dist))
-        side = self._seg[i, 0] * rel[i, 1] - self._seg[i, 1] * rel[i, 0]
-        signed = float(dist[i]) if side >= 0 else -float(dist[i])
-        found = (float(self._s0[i] + t[i] * self._seg_len[i]), signed)
+        k = int(np.argmin(dist))
+        i = int(rows[k])
+        side = seg[k, 0] * rel[k, 1] - seg[k, 1] * rel[k, 0]
+        signed = float(dist[k]) if side >= 0 else -float(dist[k])
+        found = (float(self._s0[i] + t[k] * self._seg_len[i]), signed)
         if len(self._positions) >= POSITION_MEMO_SIZE:
             self._positions.clear()
         self._positions[key] = found

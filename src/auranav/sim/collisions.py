@@ -124,8 +124,8 @@ def find_contacts(
             px = obstacles.box_xy[j, 0] + c[0, j] * qx[i, j] - s[0, j] * qy[i, j]
             py = obstacles.box_xy[j, 1] + s[0, j] * qx[i, j] + c[0, j] * qy[i, j]
             contacts.append(Contact("box", int(i), int(j), float(px), float(py)))
-    low_x, low_y = xy.min(axis=0).tolist()
-    high_x, high_y = xy.max(axis=0).tolist()
+    low_x, low_y = np.minimum.reduce(xy, axis=0).tolist()
+    high_x, high_y = np.maximum.reduce(xy, axis=0).tolist()
     if (
         low_x - radius_m >= lower[0]
         and low_y - radius_m >= lower[1]

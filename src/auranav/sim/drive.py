@@ -11,6 +11,22 @@ from auranav.sim.config import DriveConfig
 
 FloatArray = NDArray[np.float64]
 _COS_SIN_PHASE = np.array([0.0, np.pi / 2])
+_maximum = np.maximum.reduce  # the ufunc's own reduce: no Python wrapper per call
+
+
+def peak_abs(values: FloatArray) -> float:
+    """Return the largest absolute value of a non-empty array (one reduce, no wrapper).
+
+    Parameters
+    ----------
+    values : float64 array
+        Any shape, at least one element.
+
+    Returns
+    -------
+    float
+    """
+    return float(_maximum(np.abs(values), axis=None))
 
 
 def wheel_targets(
@@ -36,7 +52,7 @@ def wheel_targets(
     wheels = np.empty((speed_mps.shape[0], 2))
     np.subtract(speed_mps, half, out=wheels[:, 0])
     np.add(speed_mps, half, out=wheels[:, 1])
-    if np.abs(wheels).max(initial=0.0) > max_wheel_mps:
+    if wheels.size and peak_abs(wheels) > max_wheel_mps:
         peak = np.abs(wheels).max(axis=1)
         wheels *= (max_wheel_mps / np.maximum(peak, max_wheel_mps))[:, None]
     return wheels
@@ -76,7 +92,7 @@ def advance_wheels(
         end = target_mps.copy()
         mean = target_mps.copy()
         change = 1.0
-    if np.abs(delta).max(initial=0.0) * change > max_change:
+    if delta.size and peak_abs(delta) * change > max_change:
         limited = np.abs(delta) * change > max_change
         ramp_end = wheels_mps + np.clip(delta, -max_change, max_change)
         end = np.where(limited, ramp_end, end)
@@ -108,15 +124,14 @@ def integrate_arc(
     """
     dtheta = turn_rate_radps * step_s
     half = 0.5 * dtheta
-    ratio = np.ones_like(half)
-    np.divide(np.sin(half), half, out=ratio, where=half != 0.0)
+    ratio = np.divide(np.sin(half), half, out=np.ones(half.shape), where=half != 0.0)
     chord = (speed_mps * step_s) * ratio
     # (cos, sin) of the chord direction in one call: cos(a - pi/2) = sin(a)
     along = np.cos((pose[..., 2] + half)[..., None] - _COS_SIN_PHASE)
-    out = np.empty_like(pose)
-    out[..., :2] = pose[..., :2] + chord[..., None] * along
+    out = np.empty(pose.shape)
+    np.add(pose[..., :2], chord[..., None] * along, out=out[..., :2])
     heading = pose[..., 2] + dtheta
-    if np.abs(heading).max(initial=0.0) > np.pi:
+    if heading.size and peak_abs(heading) > np.pi:
         heading = wrap_angle(heading)
     out[..., 2] = heading
     return out

@@ -116,6 +116,7 @@ class AmiroSim:
             raise InputError(f"robot names must be unique, repeated: {', '.join(repeated)}")
         self.config = config if config is not None else SimConfig()
         self.body = body if body is not None else AmiroBody()
+        self._radius_m = self.body.radius_m
         self.floor_response = floor_response if floor_response is not None else FloorResponse()
         self.render_mode = render_mode
         self.tracking_log = tracking_log
@@ -246,7 +247,10 @@ class AmiroSim:
         self._wheels = np.zeros((n, 2))
         self._command = np.zeros((n, 2))
         self._last_command_s = np.zeros(n)
+        self._oldest_command_s = 0.0
         self._stopped = np.zeros(n, dtype=bool)
+        self._stopped_view = self._stopped.copy()
+        self._stopped_view.flags.writeable = False
         self._any_stopped = False
         self._terminated = False
         self._active: set[tuple[str, tuple[str, ...], str]] = set()
@@ -294,14 +298,18 @@ class AmiroSim:
         if not self._ready:
             raise InputError("call reset() before step()")
         self._apply_commands(commands)
-        now = self.time_s
+        now = self._steps * self._step_s
         cfg = self.config
         target = self._command
         if cfg.command_timeout_s is not None:
             limit_s = cfg.command_timeout_s + 1e-9
-            if now - self._last_command_s.min() > limit_s:  # the oldest command first
-                stale = now - self._last_command_s > limit_s
-                target = np.where(stale[:, None], 0.0, target)
+            # the oldest command first; the cached oldest time is a lower bound (command times
+            # only grow), so it is looked up again only when it would be stale
+            if now - self._oldest_command_s > limit_s:
+                self._oldest_command_s = float(np.minimum.reduce(self._last_command_s))
+                if now - self._oldest_command_s > limit_s:
+                    stale = now - self._last_command_s > limit_s
+                    target = np.where(stale[:, None], 0.0, target)
         wheels_target = wheel_targets(
             target[:, 0],
             target[:, 1],
@@ -425,7 +433,7 @@ class AmiroSim:
 
     def _check_collisions(self) -> list[CollisionEvent]:
         contacts = find_contacts(
-            self._pose[:, :2], self.body.radius_m, self._obstacles, self._lower, self._upper
+            self._pose[:, :2], self._radius_m, self._obstacles, self._lower, self._upper
         )
         if not contacts and not self._active:
             return []
@@ -442,6 +450,8 @@ class AmiroSim:
             self._wheels[self._stopped] = 0.0
             self._any_stopped = True
             self._terminated = True
+            self._stopped_view = self._stopped.copy()
+            self._stopped_view.flags.writeable = False
         return events
 
     def _event(self, contact: Contact, now: float) -> CollisionEvent:
@@ -483,8 +493,8 @@ class AmiroSim:
             tracking = self._tracking_sample(pose)
             updated.append("pose")
             if self.tracking_log is not None:
-                self.tracking_log.append(self.time_s, self.robot_names, tracking)
-        now = self.time_s
+                self.tracking_log.append(k * self._step_s, self.robot_names, tracking)
+        now = k * self._step_s
         obs = {
             "time_s": now,
             "ring": self._ring,
@@ -499,7 +509,7 @@ class AmiroSim:
             "true_pose": pose,
             "events": events,
             "updated": frozenset(updated),
-            "stopped": self._stopped.copy(),
+            "stopped": self._stopped_view,
             "tracking": tracking,
         }
         return obs, info
