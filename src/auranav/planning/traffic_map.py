@@ -208,11 +208,15 @@ class TrafficMap:
         blocks = np.flatnonzero(gap - radius <= bound_m).tolist()
         count = len(self.loop_m)
         starts = self._block_starts
-        chosen: set[int] = set()
-        for b in blocks:
-            end = starts[b + 1] if b + 1 < len(starts) else count
-            chosen.update(range(starts[b] - 1, end))  # and the segment ending at its first vertex
-        rows = np.array(sorted(i % count for i in chosen), dtype=np.intp)
+        last = len(starts) - 1
+        chosen = set(blocks)
+        pieces = []
+        for b in blocks:  # ascending: each block's segments, and the one ending at its start
+            first = starts[b] if b == 0 or b - 1 in chosen else starts[b] - 1
+            pieces.append(np.arange(first, starts[b + 1] if b < last else count))
+        if 0 in chosen and last not in chosen:
+            pieces.append(np.array([count - 1]))  # the segment closing the loop
+        rows = np.concatenate(pieces)
         seg = self._seg[rows]
         rel = p - self.loop_m[rows]
         along = (rel[:, 0] * seg[:, 0] + rel[:, 1] * seg[:, 1]) / self._seg_len_sq[rows]

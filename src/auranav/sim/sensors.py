@@ -270,9 +270,9 @@ class FloorSensors:
         features = self._features
         features[:, :2] = pose[:, :2]
         features[:, 3:] = np.cos(pose[:, 2:3] - self._cos_sin_phase)
-        pixels = (features @ self._affine).astype(np.float32).reshape(-1, 4, 2)
-        gray = self._sampler.gray_at_pixels(pixels)
-        value = self._black + self._span * floor_shape(gray)
+        pixels = (features @ self._affine).astype(np.float32).reshape(1, -1, 2)
+        gray = self._sampler.gray_at_pixels(pixels)  # (1, N * 4)
+        value = self._black + self._span * floor_shape(gray.reshape(self._black.shape))
         if noise is not None:
             value *= 1.0 + self._noise_rel * noise.reshape(value.shape)
         return to_ticks(value)
