@@ -185,9 +185,7 @@ def test_permits_as_a_bus_service(manager, clock):
     assert math.isfinite(manager.decisions[-1][0])
 
 
-def test_a_robot_coming_up_to_the_loop_at_full_speed_is_followed_not_passed_as_slow(
-    manager, clock
-):
+def test_a_robot_coming_up_to_the_loop_at_full_speed_is_followed_not_passed_as_slow(manager, clock):
     # amiro2 drives up towards the loop (across it, as a robot leaving a spur does) at the
     # nominal 0.1 m/s: its speed along the loop is about 0, but it is not slow (the oval's
     # 6.5 mm order: amiro1 passed a robot merging in front of it, then ran beside it at 49 mm
@@ -210,32 +208,19 @@ def test_a_robot_coming_up_to_the_loop_at_full_speed_is_followed_not_passed_as_s
     assert advice.leader == "amiro2" and not advice.may_pass, advice
 
 
-def _brute_force_loop_coordinates(aal_map, point):
-    """Every segment of the loop, nearest first by index (the obvious reference)."""
+def test_issue_11_traffic_manager_and_metrics_agree_on_loop_positions(aal_map):
+    # one polyline module behind both: the same arc length and distance for every point
     import numpy as np
 
-    loop = aal_map.loop_m
-    seg = np.roll(loop, -1, axis=0) - loop
-    length = np.hypot(seg[:, 0], seg[:, 1])
-    s0 = np.concatenate([[0.0], np.cumsum(length)[:-1]])
-    p = np.asarray(point, dtype=np.float64)
-    rel = p - loop
-    t = np.clip((rel * seg).sum(axis=1) / np.maximum(length**2, 1e-18), 0.0, 1.0)
-    dist = np.hypot(*(p - (loop + t[:, None] * seg)).T)
-    i = int(np.argmin(dist))
-    side = seg[i, 0] * rel[i, 1] - seg[i, 1] * rel[i, 0]
-    return float(s0[i] + t[i] * length[i]), float(dist[i]) if side >= 0 else -float(dist[i])
+    from auranav.scenario.metrics import LoopCoordinate
 
-
-def test_issue_13_loop_coordinates_equal_the_search_over_every_segment(aal_map):
-    import numpy as np
-
-    rng = np.random.default_rng(13)
-    loop = aal_map.loop_m
-    points = [tuple(q) for q in rng.uniform([0.0, 1.0], [5.0, 4.0], (300, 2))]
-    points += [tuple(loop[i]) for i in rng.integers(0, len(loop), 50)]  # on vertices: ties
-    near = loop[rng.integers(0, len(loop), 300)] + 0.004 * rng.standard_normal((300, 2))
-    points += [tuple(q) for q in near]
-    points += [tuple(loop[0]), tuple(loop[-1]), tuple(0.5 * (loop[0] + loop[-1]))]  # the seam
-    for point in points:
-        assert aal_map.loop_coordinates(point) == _brute_force_loop_coordinates(aal_map, point)
+    loop = LoopCoordinate(aal_map.loop_m)
+    rng = np.random.default_rng(11)
+    along = rng.uniform(0.0, aal_map.length_m, 200)
+    points = np.array([aal_map.point_at(s) for s in along]) + rng.normal(0.0, 0.05, (200, 2))
+    s_metrics, d_metrics = loop.locate(points)
+    for (x, y), s_m, d_m in zip(points, s_metrics, d_metrics, strict=True):
+        s_traffic, d_traffic = aal_map.loop_position((float(x), float(y)))
+        assert s_traffic == pytest.approx(s_m, abs=1e-9)
+        assert d_traffic == pytest.approx(d_m, abs=1e-12)
+    assert loop.length_m == pytest.approx(aal_map.length_m, abs=1e-12)

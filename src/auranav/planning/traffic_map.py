@@ -17,14 +17,13 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from auranav.errors import InputError
+from auranav.fields.polyline import Polyline
 from auranav.planning.config import TrafficConfig
 from auranav.types import Points
 
 if TYPE_CHECKING:
     from auranav.world.route_graph import RouteGraph
 
-LOOP_BLOCK = 32
-"""Consecutive loop vertices per bounding circle of :meth:`TrafficMap.loop_coordinates`."""
 POSITION_MEMO_SIZE = 4096
 """Points whose loop position a :class:`TrafficMap` remembers (then it starts afresh)."""
 
@@ -133,27 +132,10 @@ class TrafficMap:
         loop = np.asarray(loop_m, dtype=np.float64)
         if loop.ndim != 2 or loop.shape[1] != 2 or len(loop) < 3:
             raise InputError(f"loop_m must be (N >= 3, 2) points, got shape {loop.shape}")
-        if np.allclose(loop[0], loop[-1]):
-            loop = loop[:-1]
-        self.loop_m = loop
-        seg = np.roll(loop, -1, axis=0) - loop
-        self._seg = seg
-        self._seg_len = np.hypot(seg[:, 0], seg[:, 1])
-        self._s0 = np.concatenate([[0.0], np.cumsum(self._seg_len)[:-1]])
-        self._seg_len_sq = np.maximum(self._seg_len**2, 1e-18)
-        self.length_m = float(self._seg_len.sum())
-        self._reach_m = float(self._seg_len.max()) + 1e-9
-        """A segment within distance d of a point has both ends within d + this (+ rounding)."""
-        # bounding circles of blocks of consecutive vertices, to skip far parts of the loop
-        count = len(loop)
-        starts = np.arange(0, count, LOOP_BLOCK)
-        self._block_starts = starts.tolist()
-        self._block_centre = (
-            np.add.reduceat(loop, starts, axis=0) / np.diff(np.append(starts, count))[:, None]
-        )
-        block_of = np.repeat(np.arange(len(starts)), np.diff(np.append(starts, count)))
-        spread = np.hypot(*(loop - self._block_centre[block_of]).T)
-        self._block_radius = np.maximum.reduceat(spread, starts) + 1e-9
+        self.loop = Polyline(loop, closed=True)
+        """The loop's centre line: the one arclength coordinate the metrics use too."""
+        self.loop_m = self.loop.vertices
+        self.length_m = self.loop.length
         self._positions: dict[tuple[float, float], tuple[float, float]] = {}
         """Memo of :meth:`loop_position` (a robot's position is asked about until it moves)."""
         self.tags_m = dict(tags_m)
@@ -197,37 +179,7 @@ class TrafficMap:
         found = self._positions.get(key)
         if found is not None:
             return found
-        p = np.asarray(key, dtype=np.float64)
-        # candidates: the segments with an end within (nearest vertex + longest segment) of p
-        # hold every segment at the least distance; the same arithmetic per segment as over
-        # all of them, in index order, so the first least one is the same segment
-        centre = self._block_centre
-        gap = np.hypot(centre[:, 0] - key[0], centre[:, 1] - key[1])
-        radius = self._block_radius
-        bound_m = float((gap + radius).min()) + self._reach_m  # >= every vertex of a block
-        blocks = np.flatnonzero(gap - radius <= bound_m).tolist()
-        count = len(self.loop_m)
-        starts = self._block_starts
-        last = len(starts) - 1
-        chosen = set(blocks)
-        pieces = []
-        for b in blocks:  # ascending: each block's segments, and the one ending at its start
-            first = starts[b] if b == 0 or b - 1 in chosen else starts[b] - 1
-            pieces.append(np.arange(first, starts[b + 1] if b < last else count))
-        if 0 in chosen and last not in chosen:
-            pieces.append(np.array([count - 1]))  # the segment closing the loop
-        rows = np.concatenate(pieces)
-        seg = self._seg[rows]
-        rel = p - self.loop_m[rows]
-        along = (rel[:, 0] * seg[:, 0] + rel[:, 1] * seg[:, 1]) / self._seg_len_sq[rows]
-        t = np.minimum(np.maximum(along, 0.0), 1.0)
-        nearest = self.loop_m[rows] + t[:, None] * seg
-        dist = np.hypot(*(p - nearest).T)
-        k = int(np.argmin(dist))
-        i = int(rows[k])
-        side = seg[k, 0] * rel[k, 1] - seg[k, 1] * rel[k, 0]
-        signed = float(dist[k]) if side >= 0 else -float(dist[k])
-        found = (float(self._s0[i] + t[k] * self._seg_len[i]), signed)
+        found = self.loop.locate(*key)
         if len(self._positions) >= POSITION_MEMO_SIZE:
             self._positions.clear()
         self._positions[key] = found
@@ -246,10 +198,7 @@ class TrafficMap:
         tuple of float
             World (x, y) in metres.
         """
-        s = s_m % self.length_m
-        i = int(np.searchsorted(self._s0, s, side="right") - 1)
-        t = (s - self._s0[i]) / self._seg_len[i] if self._seg_len[i] > 0 else 0.0
-        x, y = self.loop_m[i] + t * self._seg[i]
+        x, y = self.loop.point_at(s_m)
         return (float(x), float(y))
 
     def behind_m(self, s_from: float, s_to: float) -> float:
@@ -371,8 +320,9 @@ def traffic_map_from_graph(graph: RouteGraph) -> TrafficMap:
     -------
     TrafficMap
     """
+    from auranav.world.leg_kind import LegKind
     from auranav.world.route_graph import concatenate
-    from auranav.world.routes import LegKind, route
+    from auranav.world.routes import route
 
     world = graph.world
     loop = concatenate(graph.graph, [*graph.loop, graph.loop[0]])
