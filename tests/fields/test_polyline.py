@@ -108,3 +108,30 @@ def test_a_degenerate_polyline_is_refused() -> None:
         Polyline(np.zeros((2, 2)), closed=True)
     with pytest.raises(InputError, match="got shape"):
         Polyline(np.zeros((5, 3)))
+
+
+@pytest.mark.parametrize("closed", [False, True])
+@pytest.mark.parametrize("n", [600, 2049])
+def test_issue_13_block_search_finds_the_segment_the_search_over_every_segment_finds(
+    closed: bool, n: int
+) -> None:
+    # nearest_segment of a long polyline checks only the segments near the point: the same
+    # index, foot point, distance and side as the search over every segment (ties included)
+    rng = np.random.default_rng(n + closed)
+    pts = _wavy_loop(n) + 1e-4 * rng.standard_normal((n, 2))
+    line = Polyline(pts, closed=closed)
+    assert line.segment_count > polyline.BLOCK_SEARCH_SEGMENTS
+    queries = list(rng.uniform(-1.6, 1.6, size=(200, 2)))
+    queries += list(pts[rng.integers(0, n, 60)])  # on vertices: two segments tie
+    queries += list(pts[rng.integers(0, n, 200)] + 0.002 * rng.standard_normal((200, 2)))
+    queries += [pts[0], pts[-1], 0.5 * (pts[0] + pts[-1])]  # the ends (the seam when closed)
+    a, ab = line.segment_start, line.segment_vector
+    for x, y in queries:
+        rel = np.array([x, y]) - a
+        t = np.clip(
+            np.einsum("ij,ij->i", rel, ab) / np.maximum(line.segment_length**2, 1e-18), 0, 1
+        )
+        dist = np.hypot(*(np.array([x, y]) - (a + t[:, None] * ab)).T)
+        i = int(np.argmin(dist))
+        side = float(ab[i, 0] * rel[i, 1] - ab[i, 1] * rel[i, 0])
+        assert line.nearest_segment(float(x), float(y)) == (i, float(t[i]), float(dist[i]), side)

@@ -30,6 +30,13 @@ BRUTE_FORCE_SEGMENTS = 64
 _CHUNK_ELEMENTS = 1 << 20
 """Point-segment pairs per block of the brute-force fallback (bounds its memory)."""
 
+VERTEX_BLOCK = 32
+"""Consecutive vertices per bounding circle of :meth:`Polyline.nearest_segment`'s search."""
+
+BLOCK_SEARCH_SEGMENTS = 512
+"""Polylines with more segments are searched block by block by :meth:`Polyline.nearest_segment`
+(fewer: every segment, which is cheaper then)."""
+
 
 def arclength(points: Points) -> NDArray[np.float64]:
     """Return the arclength at every point of a polyline.
@@ -299,6 +306,7 @@ class Polyline:
         self.length = float(self._seg_len.sum())
         """Length, the closing segment included when closed."""
         self._tree: cKDTree | None = None
+        self._blocks: _VertexBlocks | None = None
 
     @property
     def segment_count(self) -> int:
@@ -344,7 +352,7 @@ class Polyline:
         return self._wrap(float(self._s0[i] + t * self._seg_len[i])), offset
 
     def nearest_segment(self, x: float, y: float) -> tuple[int, float, float, float]:
-        """Return the segment nearest to a point, checking every segment.
+        """Return the segment nearest to a point (the same answer as checking every segment).
 
         Parameters
         ----------
@@ -364,13 +372,24 @@ class Polyline:
             when the point lies to the left.
         """
         p = np.array([x, y], dtype=np.float64)
-        rel = p - self._a
-        t = np.clip(np.einsum("ij,ij->i", rel, self._ab) / self._seg_len_sq, 0.0, 1.0)
-        nearest = self._a + t[:, None] * self._ab
+        if self.segment_count <= BLOCK_SEARCH_SEGMENTS:
+            a, ab, seg_len_sq = self._a, self._ab, self._seg_len_sq
+            rows = None
+        else:
+            # only the segments that may be nearest, in index order, with the same arithmetic
+            # per segment as over all of them: the same first nearest segment, far cheaper
+            if self._blocks is None:
+                self._blocks = _VertexBlocks(self.vertices, float(self._seg_len.max()))
+            rows = self._blocks.candidates(x, y, self.segment_count, self.closed)
+            a, ab, seg_len_sq = self._a[rows], self._ab[rows], self._seg_len_sq[rows]
+        rel = p - a
+        t = np.clip(np.einsum("ij,ij->i", rel, ab) / seg_len_sq, 0.0, 1.0)
+        nearest = a + t[:, None] * ab
         dist = np.hypot(*(p - nearest).T)
-        i = int(np.argmin(dist))
-        side = float(self._ab[i, 0] * rel[i, 1] - self._ab[i, 1] * rel[i, 0])
-        return i, float(t[i]), float(dist[i]), side
+        k = int(np.argmin(dist))
+        side = float(ab[k, 0] * rel[k, 1] - ab[k, 1] * rel[k, 0])
+        i = k if rows is None else int(rows[k])
+        return i, float(t[k]), float(dist[k]), side
 
     def locate_many(self, points: Points) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Return the arclength and signed offset of the nearest point to each of ``points``.
@@ -472,6 +491,63 @@ class Polyline:
         s[rows] = along
         offset[rows] = np.where(cross >= 0, best, -best)
         return best
+
+
+class _VertexBlocks:
+    """Bounding circles of runs of :data:`VERTEX_BLOCK` consecutive vertices of a polyline.
+
+    A segment at distance ``d`` from a point has both ends within ``d`` plus its length of the
+    point, and the nearest segment is no farther than the nearest vertex, which lies within
+    (distance to a block's centre + its radius) for every block. So the segments starting in
+    the blocks that come within that bound plus the longest segment hold every nearest
+    segment.
+
+    Parameters
+    ----------
+    vertices : (N, 2) float64 array
+        The polyline's vertices.
+    longest_m : float
+        Length of its longest segment.
+    """
+
+    def __init__(self, vertices: Points, longest_m: float) -> None:
+        count = len(vertices)
+        starts = np.arange(0, count, VERTEX_BLOCK)
+        sizes = np.diff(np.append(starts, count))
+        self.centre = np.add.reduceat(vertices, starts, axis=0) / sizes[:, None]
+        spread = np.hypot(*(vertices - np.repeat(self.centre, sizes, axis=0)).T)
+        self.radius = np.maximum.reduceat(spread, starts) + 1e-9  # + rounding
+        self.reach = longest_m + 1e-9
+        self.starts = starts.tolist()
+        self.count = count
+
+    def candidates(self, x: float, y: float, segments: int, closed: bool) -> NDArray[np.intp]:
+        """Return the indices of the segments that may be nearest to (x, y), ascending.
+
+        Parameters
+        ----------
+        x, y : float
+            The point.
+        segments : int
+            Number of segments (vertices, or vertices - 1 when open).
+        closed : bool
+            Whether the last segment runs from the last vertex back to the first.
+
+        Returns
+        -------
+        (K,) intp array
+        """
+        gap = np.hypot(self.centre[:, 0] - x, self.centre[:, 1] - y)
+        bound = float((gap + self.radius).min()) + self.reach
+        blocks = np.flatnonzero(gap - self.radius <= bound).tolist()
+        starts, last = self.starts, len(self.starts) - 1
+        # both ends of a nearest segment lie within the bound, so its first vertex's block is
+        # chosen: the segments starting in the chosen blocks are enough
+        pieces = [
+            np.arange(starts[b], min(starts[b + 1] if b < last else self.count, segments))
+            for b in blocks
+        ]
+        return np.concatenate(pieces)
 
 
 def _every(rows: int, segments: int) -> NDArray[np.intp]:
