@@ -27,13 +27,28 @@ SCENARIO = {
 }
 
 
-@pytest.fixture
-def live_view() -> Iterator[LiveView]:
+def _viewed(*, paused: bool) -> Iterator[LiveView]:
     fleet = FleetRun(parse_scenario(SCENARIO, name="viewed"))
-    feed = InProcessFeed(fleet, speed=4.0)
+    feed = InProcessFeed(fleet, speed=4.0, paused=paused)
     view = LiveView(feed, ViewServer(feed, port=0))
     view.start()
     try:
         yield view
     finally:
         view.stop()
+
+
+@pytest.fixture
+def live_view() -> Iterator[LiveView]:
+    yield from _viewed(paused=False)
+
+
+@pytest.fixture
+def paused_view() -> Iterator[LiveView]:
+    """The viewed run, started paused: a test resumes it once its browser watches.
+
+    A run that starts with the fixture races the browser's start (14 s of wall time in a CI run,
+    56 s simulated at 4x): on an idle machine amiro1's order (42 s simulated) had ended before the
+    page could see it running.
+    """
+    yield from _viewed(paused=True)

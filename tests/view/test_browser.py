@@ -69,10 +69,13 @@ def robot_centre_px(png: bytes, rgb: tuple[int, int, int]) -> np.ndarray:
     return np.array([cols.mean(), rows.mean()])
 
 
-def test_issue_14_live_view_in_chromium(live_view: LiveView, page, tmp_path: Path) -> None:
+def test_issue_14_live_view_in_chromium(paused_view: LiveView, page, tmp_path: Path) -> None:
+    live_view = paused_view
     page.goto(live_view.url)
     page.wait_for_function("document.querySelector('#connection').textContent === 'live'")
     assert "viewed" in page.text_content("#scene-name")
+    page.wait_for_function("document.querySelector('#pause').textContent === 'resume'")
+    page.click("#pause")  # resume: the run goes on now that the page watches
     page.wait_for_function("document.querySelector(\"#orders tr[data-order='1']\") !== null")
     assert page.is_visible("#controls")  # pause, step and speed for an in-process run
     # the run's speed (4x) is not in the list: the list shows it all the same
